@@ -1,0 +1,1 @@
+"""Self-tuning linearly observed quadratic (LOQ) controller from SERNN weights (Son 1998, ch. 7)."""

@@ -1,0 +1,1 @@
+"""Simulated PUMA arm (Pinocchio dynamics) taking joint torques, publishing noisy joint velocities."""

@@ -1,0 +1,1 @@
+"""MCAP recording, replay and the closed-loop experiment runner for sernn_ros."""
