@@ -1,0 +1,249 @@
+"""``sernn_ident``: online SERNN identification of the arm, as a ROS 2 node.
+
+A thin adapter over :mod:`sernn_ident.network`.  Topics (remappable):
+
+``/joint_states`` (sensor_msgs/JointState, in)
+    sample k: measured velocity y(k) and the torque applied over the last
+    step, u(k-1).
+``/sernn/weights`` (std_msgs/Float64MultiArray, out)
+    one snapshot per accepted sample, encoded by
+    :mod:`sernn_ident.weight_snapshot`, stamped with sample k's header stamp.
+``/sernn/prediction`` (sensor_msgs/JointState, out)
+    yhat(k+1) in ``velocity``, stamped with sample k (the sample it was
+    predicted from), published once u(k) is known (with sample k+1).
+``/diagnostics`` (diagnostic_msgs/DiagnosticArray, out)
+
+Per sample k: ``predict(u(k-1))`` gives yhat(k), then ``update(y(k))``
+trains on it (ALGORITHM.md 4, order of one online step).  A measurement
+with the wrong size, a non-finite value or a value beyond the configured
+bound is not given to the estimator: the weights are kept and the sample is
+counted as rejected.  An update that leaves non-finite or exploding weights
+or covariance is undone (the last good state is restored), counted, and
+never published: the snapshot of that sample carries the restored weights.
+"""
+
+import time
+
+import numpy as np
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+
+from sernn_ident.config import load_preset
+from sernn_ident.network import SingleLayerSERNN
+from sernn_ident.node_parameters import (ParameterError, ParameterSpec, add_set_callback,
+                                         declare, exit_on_parameter_error)
+from sernn_ident.weight_snapshot import encode_snapshot
+
+PARAMETERS = (
+    ParameterSpec('preset', 'recommended',
+                  'identifier options: a preset name in config/presets/ or a YAML path'),
+    ParameterSpec('initial_weights_seed', 0,
+                  'seed of the random initial weights (-1: all-zero initial weights)',
+                  low=-1, high=2**31 - 1),
+    ParameterSpec('initial_weights_scale', 0.1,
+                  'standard deviation of the random initial weights', low=0.0, high=10.0),
+    ParameterSpec('max_abs_velocity', 50.0,
+                  'a measured velocity beyond this bound [rad/s] is rejected', low=0.0, high=1e6),
+    ParameterSpec('max_abs_effort', 5000.0,
+                  'an applied effort beyond this bound [N m] is rejected', low=0.0, high=1e9),
+    ParameterSpec('weight_limit', 1e6,
+                  'an update leaving any |weight| above this is undone (divergence)',
+                  low=1.0, high=1e300),
+    ParameterSpec('covariance_trace_limit', 1e12,
+                  'an update leaving a covariance trace above this is undone (divergence)',
+                  low=1.0, high=1e300),
+    ParameterSpec('diagnostics_period', 1.0,
+                  'period of /diagnostics [s, wall clock]', low=0.01, high=3600.0,
+                  dynamic=True),
+    ParameterSpec('error_window', 100,
+                  'samples in the running RMS of the prediction error', low=1, high=100000,
+                  dynamic=True),
+)
+
+
+class SernnIdentNode(Node):
+    """Feeds /joint_states to a :class:`SingleLayerSERNN`, publishes its weights."""
+
+    def __init__(self):
+        super().__init__('sernn_ident')
+        self.params = declare(self, PARAMETERS)
+        add_set_callback(self, PARAMETERS, self._on_parameter_change)
+        try:
+            self.config = load_preset(self.params['preset'])
+        except (ValueError, OSError) as error:
+            raise ParameterError(f"parameter 'preset' = {self.params['preset']!r}: {error}")
+        self.net = None              # built on the first valid message (sizes from it)
+        self.joint_names = None
+        self.previous_effort = None  # u(k-1) of the last accepted sample
+        self.last_good_state = None
+        self.pending_prediction = None   # (stamp of sample k-1, yhat(k)) waiting for u(k-1)
+        self.samples = 0
+        self.rejected = 0
+        self.recoveries = 0
+        self.errors = []
+        self._rate_start = (time.monotonic(), 0)
+
+        qos = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST,
+                         reliability=ReliabilityPolicy.RELIABLE)
+        self.weights_pub = self.create_publisher(Float64MultiArray, '/sernn/weights', qos)
+        self.prediction_pub = self.create_publisher(JointState, '/sernn/prediction', qos)
+        self.diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.create_subscription(JointState, '/joint_states', self.on_joint_states, qos)
+        self.diagnostics_timer = self.create_timer(
+            self.params['diagnostics_period'], self.publish_diagnostics)
+
+    # -- parameters ----------------------------------------------------------
+
+    def _on_parameter_change(self, name, value):
+        self.params[name] = value
+        if name == 'diagnostics_period':
+            self.diagnostics_timer.cancel()
+            self.diagnostics_timer = self.create_timer(value, self.publish_diagnostics)
+
+    # -- measurement validation ----------------------------------------------
+
+    def _validate(self, msg):
+        """Return (y, u) of a usable message, or None with a throttled warning."""
+        y = np.asarray(msg.velocity, dtype=float)
+        u = np.asarray(msg.effort, dtype=float)
+        problem = None
+        if y.size == 0:
+            problem = 'no velocity'
+        elif self.net is not None and (y.size != self.net.n_outputs
+                                       or u.size != self.net.n_inputs):
+            problem = (f'{y.size} velocities and {u.size} efforts, expected '
+                       f'{self.net.n_outputs} and {self.net.n_inputs}')
+        elif self.net is None and u.size != y.size:
+            problem = f'{y.size} velocities but {u.size} efforts'
+        elif not (np.all(np.isfinite(y)) and np.all(np.isfinite(u))):
+            problem = 'non-finite value'
+        elif np.max(np.abs(y)) > self.params['max_abs_velocity']:
+            problem = f'|velocity| {np.max(np.abs(y)):.3g} > max_abs_velocity'
+        elif np.max(np.abs(u)) > self.params['max_abs_effort']:
+            problem = f'|effort| {np.max(np.abs(u)):.3g} > max_abs_effort'
+        if problem is not None:
+            self.rejected += 1
+            self.get_logger().warn(
+                f'/joint_states rejected ({problem}); weights kept, {self.rejected} rejected',
+                throttle_duration_sec=1.0)
+            return None
+        return y, u
+
+    def _build_network(self, msg, n):
+        seed = self.params['initial_weights_seed']
+        initial = None
+        if seed >= 0:
+            rng = np.random.default_rng(seed)
+            scale = self.params['initial_weights_scale']
+            initial = {'A': scale * rng.standard_normal((n, n)),
+                       'B': scale * rng.standard_normal((n, n)),
+                       'C': scale * rng.standard_normal((n, n))}
+        self.net = SingleLayerSERNN(n_outputs=n, n_inputs=n, config=self.config,
+                                    initial_weights=initial)
+        self.joint_names = list(msg.name) or [f'joint_{i + 1}' for i in range(n)]
+
+    # -- the online step -----------------------------------------------------
+
+    def on_joint_states(self, msg):
+        valid = self._validate(msg)
+        if valid is None:
+            return
+        y, u_previous = valid
+        if self.net is None:
+            self._build_network(msg, y.size)
+        stamp = msg.header.stamp
+        if self.previous_effort is not None:
+            # yhat(k) from x_o(k-1) = [y(k-1); u(k-1); E_o(k-1)]
+            yhat = self.net.predict(u_previous)
+            self._publish_prediction(self.pending_prediction, yhat)
+        self.net.update(y)
+        if self._diverged():
+            self.recoveries += 1
+            self.get_logger().error(
+                f'estimator diverged at sample {self.samples}; restored the last good '
+                f'state ({self.recoveries} recoveries)')
+            self.net.load_state_dict(self.last_good_state)
+        else:
+            self.last_good_state = self.net.state_dict()
+        self.previous_effort = u_previous
+        self.pending_prediction = stamp
+        if self.net.sample_count > 1:
+            self.errors.append(float(np.sqrt(np.mean(self.net.prediction_error ** 2))))
+            del self.errors[:-self.params['error_window']]
+        weights = self.net.weights
+        matrices = {'A': weights['A'], 'B': weights['B'], 'C': weights['C'],
+                    'E_o': self.net.prediction_error}
+        stamp_ns = stamp.sec * 1_000_000_000 + stamp.nanosec
+        self.weights_pub.publish(encode_snapshot(self.samples, stamp_ns, matrices))
+        self.samples += 1
+
+    def _diverged(self):
+        weights = self.net.weights
+        values = np.concatenate([w.ravel() for w in weights.values()])
+        traces = np.concatenate([np.ravel(t) for t in self.net.covariance_trace.values()])
+        return (not np.all(np.isfinite(values)) or not np.all(np.isfinite(traces))
+                or np.max(np.abs(values)) > self.params['weight_limit']
+                or np.max(traces) > self.params['covariance_trace_limit'])
+
+    def _publish_prediction(self, stamp, yhat):
+        if stamp is None:
+            return
+        msg = JointState()
+        msg.header.stamp = stamp
+        msg.name = self.joint_names
+        msg.velocity = [float(v) for v in yhat]
+        self.prediction_pub.publish(msg)
+
+    # -- diagnostics ---------------------------------------------------------
+
+    def publish_diagnostics(self):
+        now = time.monotonic()
+        start, start_samples = self._rate_start
+        rate = (self.samples - start_samples) / max(now - start, 1e-9)
+        self._rate_start = (now, self.samples)
+        status = DiagnosticStatus(name='sernn_ident: identifier', hardware_id='sernn')
+        values = {'samples': self.samples, 'rejected_measurements': self.rejected,
+                  'recoveries': self.recoveries, 'step_rate_hz': f'{rate:.1f}'}
+        if self.net is not None:
+            values['prediction_error_rms'] = (
+                f'{np.sqrt(np.mean(np.square(self.errors))):.6g}' if self.errors else 'n/a')
+            values['clipped_inputs'] = self.net.clip_count
+            for layer, gamma in self.net.forgetting.items():
+                values[f'forgetting_{layer}'] = ' '.join(f'{g:.4f}' for g in np.ravel(gamma))
+            for layer, trace in self.net.covariance_trace.items():
+                values[f'covariance_trace_{layer}'] = ' '.join(
+                    f'{t:.4g}' for t in np.ravel(trace))
+        status.level = DiagnosticStatus.OK
+        status.message = 'identifying' if self.net is not None else 'waiting for /joint_states'
+        if self.rejected or self.recoveries:
+            status.level = DiagnosticStatus.WARN
+            status.message += f' ({self.rejected} rejected, {self.recoveries} recoveries)'
+        status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
+        array = DiagnosticArray(status=[status])
+        array.header.stamp = self.get_clock().now().to_msg()
+        self.diagnostics_pub.publish(array)
+
+
+def main(args=None):
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = SernnIdentNode()
+        rclpy.spin(node)
+    except ParameterError as error:
+        exit_on_parameter_error('sernn_ident', error)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()
