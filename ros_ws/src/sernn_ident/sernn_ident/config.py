@@ -1,0 +1,223 @@
+"""Options of the identifier: one validated dataclass, loadable from YAML presets.
+
+Every option that the thesis leaves ambiguous is named here, with the thesis
+reading available (ALGORITHM.md sections 1-4). Options marked *extension* are
+not in the thesis; the thesis presets switch them off.
+
+``IdentifierConfig.from_dict(d)`` validates and raises ``ValueError`` naming the
+bad key, its value and what is allowed. ``load_preset(name_or_path)`` reads
+``config/presets/<name>.yaml`` (a plain YAML mapping of these options).
+"""
+
+import dataclasses
+import os
+from pathlib import Path
+
+import yaml
+
+_CHOICES = {
+    'network': ('single_layer', 'two_layer', 'conventional'),
+    'linearisation': ('linear_observation', 'taylor'),
+    'estimator': ('srls', 'mrls'),
+    'mrls_error': ('posterior', 'prior'),
+    'forgetting': ('constant', 'variable'),
+    'vff_rule': ('figures', 'pseudocode'),
+    'vff_signal': ('measured', 'averaged'),
+}
+
+
+@dataclasses.dataclass
+class IdentifierConfig:
+    """All options of a SERNN / conventional identifier.
+
+    Attributes
+    ----------
+    network : str
+        ``single_layer`` (fig. 41, eq. 7.2), ``two_layer`` (fig. 59, eq. 5.39)
+        or ``conventional`` (self-recurrent RNN with bias +1, chapter 6.1).
+    n_hidden : int or None
+        Hidden neurons N of the two-layer nets; ``None`` means N = P (thesis).
+    activation_a, activation_b : float
+        Slope ``a`` and saturation ``b`` of ``g(v) = b tanh(a v / 2)``.
+    clip_eps : float
+        ``ginv`` clips its argument to ``+-(1 - clip_eps) b``.
+    linearisation : str
+        ``linear_observation`` (thesis default) or ``taylor`` (eq. 5.34-5.37).
+    estimator : str
+        ``srls`` (eq. 5.4-5.5) or ``mrls`` (eq. 5.26-5.28).
+    mrls_error : str
+        Error multiplying the MRLS term: ``posterior`` (eq. 5.19) or ``prior`` (eq. 5.26).
+    mrls_scale : float
+        *Extension*: scale on the MRLS term (1.0 = as printed).
+    forgetting : str
+        ``constant`` (EW-CFF) or ``variable`` (EW-VFF, eq. 5.31-5.32).
+    cff : float
+        Constant forgetting factor (thesis conventional: 0.98).
+    vff_rule : str
+        ``figures`` (figs. 35-40, ``|x| >= 1``) or ``pseudocode`` (printed code).
+    vff_signal : str
+        ``measured`` (eq. 5.32) or ``averaged`` (eq. 7.6, needs y_nn, y_des, u).
+    vff_c, vff_gamma_min, vff_eps : float
+        Cauchy constant c, floor of gamma, eps of eq. 7.6.
+    gamma0 : float
+        Forgetting factor used by the first update (before any ratio exists).
+    reset_period : int
+        Periodic covariance reset r (5.4.7); 0 disables.
+    p0 : float
+        ``P(0) = p0 I``.
+    teaching_damping : float
+        Tikhonov damping delta of the hidden teaching signal solve,
+        ``min ||r - B^T Yh||^2 + delta ||Yh||^2``; 0 = Moore-Penrose pseudo-inverse.
+    teaching_clip : float
+        Hidden teaching signal clipped to ``+-teaching_clip * b`` (0 < . < 1).
+    trace_max, trace_min : float or None
+        *Extension*: bounds on trace(P_j) (rescale P_j into the band); None = off.
+    """
+
+    network: str = 'two_layer'
+    n_hidden: object = None
+    activation_a: float = 1.0
+    activation_b: float = 3.0
+    clip_eps: float = 1e-6
+    linearisation: str = 'linear_observation'
+    estimator: str = 'mrls'
+    mrls_error: str = 'posterior'
+    mrls_scale: float = 1.0
+    forgetting: str = 'variable'
+    cff: float = 0.98
+    vff_rule: str = 'figures'
+    vff_signal: str = 'measured'
+    vff_c: float = 5.0
+    vff_gamma_min: float = 0.7
+    vff_eps: float = 1e-6
+    gamma0: float = 1.0
+    reset_period: int = 35
+    p0: float = 100.0
+    teaching_damping: float = 0.0
+    teaching_clip: float = 0.99
+    trace_max: object = None
+    trace_min: object = None
+
+    def __post_init__(self):
+        self.validate()
+
+    def validate(self):
+        """Check every option; raise ``ValueError`` naming key, value and what is allowed."""
+        for key, allowed in _CHOICES.items():
+            value = getattr(self, key)
+            if value not in allowed:
+                raise ValueError(f'{key}={value!r} is not allowed; expected one of '
+                                 f'{", ".join(allowed)}')
+
+        def check(key, ok, what):
+            value = getattr(self, key)
+            try:
+                good = ok(value)
+            except TypeError:
+                good = False
+            if not good:
+                raise ValueError(f'{key}={value!r} is not allowed; expected {what}')
+
+        def is_num(v):
+            return isinstance(v, (int, float)) and not isinstance(v, bool) and v == v
+
+        check('n_hidden', lambda v: v is None or (isinstance(v, int) and not isinstance(v, bool)
+                                                  and v >= 1), 'null or an integer >= 1')
+        check('activation_a', lambda v: is_num(v) and v > 0, 'a number > 0')
+        check('activation_b', lambda v: is_num(v) and v > 0, 'a number > 0')
+        check('clip_eps', lambda v: is_num(v) and 0 < v < 1, 'a number in (0, 1)')
+        check('mrls_scale', lambda v: is_num(v) and v >= 0, 'a number >= 0')
+        check('cff', lambda v: is_num(v) and 0 < v <= 1, 'a number in (0, 1]')
+        check('vff_c', lambda v: is_num(v) and v > 0, 'a number > 0')
+        check('vff_gamma_min', lambda v: is_num(v) and 0 < v <= 1, 'a number in (0, 1]')
+        check('vff_eps', lambda v: is_num(v) and v >= 0, 'a number >= 0')
+        check('gamma0', lambda v: is_num(v) and 0 < v <= 1, 'a number in (0, 1]')
+        check('reset_period', lambda v: isinstance(v, int) and not isinstance(v, bool)
+              and v >= 0, 'an integer >= 0 (0 disables)')
+        check('p0', lambda v: is_num(v) and v > 0, 'a number > 0')
+        check('teaching_damping', lambda v: is_num(v) and v >= 0, 'a number >= 0')
+        check('teaching_clip', lambda v: is_num(v) and 0 < v < 1, 'a number in (0, 1)')
+        check('trace_max', lambda v: v is None or (is_num(v) and v > 0), 'null or a number > 0')
+        check('trace_min', lambda v: v is None or (is_num(v) and v > 0), 'null or a number > 0')
+        if self.trace_max is not None and self.trace_min is not None \
+                and self.trace_min >= self.trace_max:
+            raise ValueError(f'trace_min={self.trace_min!r} is not allowed; expected a number '
+                             f'below trace_max={self.trace_max!r}')
+
+    @classmethod
+    def from_dict(cls, d):
+        """Build and validate from a mapping; unknown keys are errors.
+
+        Parameters
+        ----------
+        d : dict or None
+
+        Returns
+        -------
+        IdentifierConfig
+        """
+        d = dict(d or {})
+        names = [f.name for f in dataclasses.fields(cls)]
+        for key in d:
+            if key not in names:
+                raise ValueError(f'{key}={d[key]!r} is not allowed: unknown option; expected '
+                                 f'one of {", ".join(names)}')
+        # YAML writes 1e-6 as a string in some dialects: accept numeric strings for floats.
+        for f in dataclasses.fields(cls):
+            if f.name in d and f.type is float and isinstance(d[f.name], str):
+                try:
+                    d[f.name] = float(d[f.name])
+                except ValueError:
+                    pass
+            if f.name in d and f.type is float and isinstance(d[f.name], int) \
+                    and not isinstance(d[f.name], bool):
+                d[f.name] = float(d[f.name])
+        return cls(**d)
+
+    def to_dict(self):
+        """Plain dict of all options."""
+        return dataclasses.asdict(self)
+
+    def replace(self, **changes):
+        """Validated copy with some options changed."""
+        d = self.to_dict()
+        d.update(changes)
+        return IdentifierConfig.from_dict(d)
+
+
+def presets_dir():
+    """Directory of the YAML presets: ``<repo>/config/presets``.
+
+    Looks at ``$SERNN_ROS_ROOT/config/presets`` first, then walks up from this
+    file (the colcon symlink install resolves into the source tree).
+    """
+    root = os.environ.get('SERNN_ROS_ROOT')
+    if root and (Path(root) / 'config' / 'presets').is_dir():
+        return Path(root) / 'config' / 'presets'
+    here = Path(os.path.realpath(__file__)).parent
+    for parent in [here, *here.parents]:
+        cand = parent / 'config' / 'presets'
+        if cand.is_dir() and (cand / 'thesis_proposed.yaml').exists():
+            return cand
+    raise FileNotFoundError('config/presets not found (set SERNN_ROS_ROOT)')
+
+
+def load_preset(name_or_path):
+    """Load a preset by name (``config/presets/<name>.yaml``) or by file path.
+
+    Parameters
+    ----------
+    name_or_path : str or os.PathLike
+
+    Returns
+    -------
+    IdentifierConfig
+    """
+    p = Path(name_or_path)
+    if not (p.suffix in ('.yaml', '.yml') and p.exists()):
+        p = presets_dir() / f'{name_or_path}.yaml'
+    with open(p) as fh:
+        d = yaml.safe_load(fh) or {}
+    if not isinstance(d, dict):
+        raise ValueError(f'{p}: a preset must be a YAML mapping of options, got {type(d).__name__}')
+    return IdentifierConfig.from_dict(d)
