@@ -1,0 +1,255 @@
+"""Parameters of the simulator and its node: one table, one validation.
+
+:func:`parameter_specs` lists every parameter of the ``puma_sim`` node (name,
+type, default, range or choices, description, whether it may change at run
+time).  The node declares exactly these; :meth:`SimulatorConfig.from_dict`
+validates a dict of them (the in-process loop uses the same path), raising
+``ValueError`` messages that name the parameter, the value and what is allowed.
+
+Per-joint arrays accept 1 value (used for every joint) or n values.  Model
+dependent defaults (joint names, effort limits) follow ``arm_model``.
+"""
+
+import math
+from dataclasses import dataclass, field, fields
+
+import numpy as np
+
+from .arm_parameters import DEFAULT_EFFORT_LIMIT
+from .integrators import INTEGRATORS
+
+ARM_MODELS = {'puma3': 3, 'puma600': 6}
+MODES = ('lockstep', 'realtime')
+SAFE_STOPS = ('brake', 'zero_torque')
+
+
+@dataclass(frozen=True)
+class ParameterSpec:
+    """One parameter: ``kind`` in {'double', 'int', 'bool', 'string',
+    'double_array', 'string_array'}; ``low``/``high`` inclusive bounds (for
+    arrays, of each element); ``choices`` for strings."""
+
+    name: str
+    kind: str
+    default: object
+    description: str
+    low: float = None
+    high: float = None
+    choices: tuple = None
+    runtime: bool = False
+
+
+def parameter_specs(arm_model='puma3'):
+    """The parameter table, with defaults for ``arm_model``; list of ParameterSpec."""
+    n = ARM_MODELS.get(arm_model, 3)
+    S = ParameterSpec
+    return [
+        S('arm_model', 'string', 'puma3',
+          "arm: 'puma3' = the 3-joint closed form of thesis Appendix A (plant of ch. 7); "
+          "'puma600' = the six-joint PUMA 600 of chapter 2 (tables 2.2-2.4)",
+          choices=tuple(ARM_MODELS)),
+        S('joint_names', 'string_array', [f'joint_{i + 1}' for i in range(n)],
+          'joint names in command/state order, one per joint, unique'),
+        S('sample_time', 'double', 0.01, 'sample period Ts [s] (thesis 2.8.1: 0.01)',
+          low=1e-4, high=1.0),
+        S('integrator', 'string', 'rk4',
+          "'rk4' = classical Runge-Kutta 4 with substeps (default, accurate); "
+          "'euler' = the thesis's eq. 2.45-2.46", choices=INTEGRATORS),
+        S('substeps', 'int', 4, 'integrator steps per sample period', low=1, high=1000),
+        S('duration', 'double', 0.0,
+          'simulated time [s] after which the node stops (0 = forever)', low=0.0, high=1e7),
+        S('initial_position', 'double_array', [0.0], 'q(0) [rad], 1 or n values',
+          low=-10.0, high=10.0),
+        S('initial_velocity', 'double_array', [0.0], 'qd(0) [rad/s], 1 or n values',
+          low=-10.0, high=10.0),
+        S('velocity_noise_variance', 'double', 0.01,
+          'variance of the white Gaussian velocity measurement noise [(rad/s)^2] '
+          '(eq. 2.47: 0.01); may change at run time', low=0.0, high=100.0, runtime=True),
+        S('noise_seed', 'int', 1,
+          'seed of the measurement noise; -1 = from the clock as eq. 2.49 '
+          '(hour*10000 + minute*100 + second)', low=-1, high=2 ** 31 - 1),
+        S('publish_position', 'bool', False,
+          'also publish a measured position (encoders); the thesis measures velocity only'),
+        S('position_noise_variance', 'double', 0.0,
+          'variance of the position measurement noise [rad^2]; may change at run time',
+          low=0.0, high=100.0, runtime=True),
+        S('payload_mass', 'double', 0.0,
+          'payload [kg] (7.4.2: 2.3 kg); 3-joint arm: point mass at link frame 3 origin '
+          '(added to m3 as Appendix A does); 6-joint arm: at link frame 6 origin',
+          low=0.0, high=100.0),
+        S('payload_pickup_time', 'double', 3.0,
+          'time [s] the payload is picked up (sample round(t/Ts); 7.4.2: 3 s, 5.4.6: 8 s); '
+          '< 0 = never', low=-1.0, high=1e7),
+        S('payload_release_time', 'double', -1.0,
+          'time [s] the payload is released (after the pick-up); < 0 = never',
+          low=-1.0, high=1e7),
+        S('viscous_friction', 'double_array', [0.0],
+          'viscous friction coefficients [N m s/rad], 1 or n values', low=0.0, high=1e4),
+        S('coulomb_friction', 'double_array', [0.0],
+          'Coulomb friction torques [N m] (tau_f = -F sign(qd)), 1 or n values',
+          low=0.0, high=1e4),
+        S('disturbance_torque', 'double_array', [0.0],
+          'external disturbance torque [N m] added at the joints, 1 or n values',
+          low=-1e4, high=1e4),
+        S('disturbance_start_time', 'double', 0.0, 'disturbance on from this time [s]',
+          low=0.0, high=1e7),
+        S('disturbance_end_time', 'double', -1.0,
+          'disturbance off from this time [s]; < 0 = never', low=-1.0, high=1e7),
+        S('effort_limit', 'double_array', list(DEFAULT_EFFORT_LIMIT[:n]),
+          'actuator torque limits [N m], commands are saturated to +-limit and counted '
+          '(default: PUMA 560 peak torques; the thesis gives none), 1 or n values',
+          low=1e-6, high=1e5),
+        S('mode', 'string', 'lockstep',
+          "'lockstep' = publish state k, wait for the command u(k), step (deterministic); "
+          "'realtime' = step on a wall-clock timer, zero-order hold", choices=MODES),
+        S('speed_factor', 'double', 1.0, 'realtime: simulated seconds per wall second',
+          low=0.01, high=100.0),
+        S('command_timeout', 'double', 0.5,
+          'realtime: wall time [s] without a valid command before the safe stop',
+          low=0.001, high=3600.0),
+        S('safe_stop', 'string', 'brake',
+          "realtime safe stop: 'brake' = joint brakes engaged (qd = 0, q held, as the "
+          "PUMA's power-off brakes); 'zero_torque' = commanded torque 0", choices=SAFE_STOPS),
+        S('min_state_subscribers', 'int', 1,
+          'lockstep: subscribers to the state topic to wait for before publishing state 0',
+          low=0, high=100),
+        S('startup_timeout', 'double', 0.0,
+          'lockstep: wall time [s] to wait for subscribers and a command publisher before '
+          'giving up with an error (0 = wait forever)', low=0.0, high=3600.0),
+        S('diagnostics_period', 'double', 1.0, 'wall time [s] between /diagnostics messages',
+          low=0.01, high=3600.0),
+    ]
+
+
+def _fail(name, value, allowed):
+    raise ValueError(f"parameter '{name}' = {value!r} is invalid: {allowed}")
+
+
+def _check(spec, value, n):
+    """Validate and convert one value; returns the converted value."""
+    name, kind = spec.name, spec.kind
+    if kind == 'bool':
+        if not isinstance(value, (bool, np.bool_)):
+            _fail(name, value, 'expected true or false')
+        return bool(value)
+    if kind == 'string':
+        if not isinstance(value, str) or (spec.choices and value not in spec.choices):
+            _fail(name, value, f'expected one of {list(spec.choices)}')
+        return value
+    if kind == 'string_array':
+        if (not isinstance(value, (list, tuple)) or len(value) != n
+                or not all(isinstance(v, str) and v for v in value)
+                or len(set(value)) != n):
+            _fail(name, value, f'expected {n} unique non-empty names')
+        return list(value)
+    if kind in ('double', 'int'):
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+            _fail(name, value, f'expected a number in [{spec.low}, {spec.high}]')
+        if kind == 'int' and float(value) != int(value):
+            _fail(name, value, f'expected an integer in [{spec.low}, {spec.high}]')
+        if not math.isfinite(value) or not spec.low <= value <= spec.high:
+            _fail(name, value, f'expected a finite value in [{spec.low}, {spec.high}]')
+        return int(value) if kind == 'int' else float(value)
+    if kind == 'double_array':
+        try:
+            array = np.array(value, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            _fail(name, value, f'expected 1 or {n} numbers in [{spec.low}, {spec.high}]')
+        if array.size not in (1, n) or not np.all(np.isfinite(array)) \
+                or np.any(array < spec.low) or np.any(array > spec.high):
+            _fail(name, value, f'expected 1 or {n} finite numbers in [{spec.low}, {spec.high}]')
+        return np.broadcast_to(array, (n,)).copy()
+    raise AssertionError(kind)
+
+
+@dataclass(frozen=True, eq=False)
+class SimulatorConfig:
+    """Validated simulator (and node) configuration; see :func:`parameter_specs`.
+
+    Per-joint arrays are numpy arrays of shape (n,).  Build with
+    :meth:`from_dict`; ``SimulatorConfig()`` gives all defaults.
+    """
+
+    arm_model: str = 'puma3'
+    joint_names: list = None
+    sample_time: float = 0.01
+    integrator: str = 'rk4'
+    substeps: int = 4
+    duration: float = 0.0
+    initial_position: np.ndarray = None
+    initial_velocity: np.ndarray = None
+    velocity_noise_variance: float = 0.01
+    noise_seed: int = 1
+    publish_position: bool = False
+    position_noise_variance: float = 0.0
+    payload_mass: float = 0.0
+    payload_pickup_time: float = 3.0
+    payload_release_time: float = -1.0
+    viscous_friction: np.ndarray = None
+    coulomb_friction: np.ndarray = None
+    disturbance_torque: np.ndarray = None
+    disturbance_start_time: float = 0.0
+    disturbance_end_time: float = -1.0
+    effort_limit: np.ndarray = None
+    mode: str = 'lockstep'
+    speed_factor: float = 1.0
+    command_timeout: float = 0.5
+    safe_stop: str = 'brake'
+    min_state_subscribers: int = 1
+    startup_timeout: float = 0.0
+    diagnostics_period: float = 1.0
+    _validated: bool = field(default=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        if not self._validated:           # SimulatorConfig(...) directly: validate too
+            validated = SimulatorConfig.from_dict(
+                {f.name: getattr(self, f.name) for f in fields(self)
+                 if f.name != '_validated' and getattr(self, f.name) is not None})
+            for f in fields(self):
+                object.__setattr__(self, f.name, getattr(validated, f.name))
+
+    @property
+    def n(self):
+        """Number of joints."""
+        return ARM_MODELS[self.arm_model]
+
+    @classmethod
+    def from_dict(cls, params):
+        """Validate ``params`` (node parameter names -> values); missing = default.
+
+        Raises
+        ------
+        ValueError
+            naming the parameter, its value and what is allowed; also for
+            unknown names and inconsistent event times.
+        """
+        params = dict(params)
+        arm_model = params.get('arm_model', 'puma3')
+        if arm_model not in ARM_MODELS:
+            _fail('arm_model', arm_model, f'expected one of {list(ARM_MODELS)}')
+        specs = parameter_specs(arm_model)
+        known = {s.name for s in specs}
+        unknown = sorted(set(params) - known)
+        if unknown:
+            raise ValueError(f'unknown parameter(s) {unknown}; known: {sorted(known)}')
+        n = ARM_MODELS[arm_model]
+        values = {s.name: _check(s, params.get(s.name, s.default), n) for s in specs}
+        pickup, release = values['payload_pickup_time'], values['payload_release_time']
+        if release >= 0 and pickup >= 0 and release <= pickup:
+            _fail('payload_release_time', release,
+                  f'must be after payload_pickup_time = {pickup} (or < 0 = never)')
+        start, end = values['disturbance_start_time'], values['disturbance_end_time']
+        if end >= 0 and end <= start:
+            _fail('disturbance_end_time', end,
+                  f'must be after disturbance_start_time = {start} (or < 0 = never)')
+        return cls(**values, _validated=True)
+
+    def to_dict(self):
+        """Plain dict of the parameters (lists for arrays)."""
+        out = {}
+        for f in fields(self):
+            if f.name == '_validated':
+                continue
+            value = getattr(self, f.name)
+            out[f.name] = value.tolist() if isinstance(value, np.ndarray) else value
+        return out
