@@ -23,6 +23,8 @@ setup(
     entry_points={
         'console_scripts': [
             'sernn-experiment = sernn_experiment.cli:main',
+            'sernn_recorder = sernn_experiment.recorder_node:main',
+            'sernn_replay = sernn_experiment.replay:main',
         ],
     },
 )

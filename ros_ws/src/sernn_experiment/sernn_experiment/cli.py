@@ -1,0 +1,40 @@
+"""``sernn-experiment``: one command for the bag tools (and, later, the experiment runner).
+
+Subcommands::
+
+    sernn-experiment record -o BAG_DIR TOPIC [TOPIC ...] [options]   (= sernn_recorder)
+    sernn-experiment replay BAG [--rate R | --lockstep] [options]    (= sernn_replay)
+    sernn-experiment info BAG                                         (topics, counts, schemas)
+
+ROS arguments (``--ros-args ...``) are passed through to the node.
+"""
+
+import sys
+
+__all__ = ['main']
+
+_USAGE = __doc__
+
+
+def main(argv=None):
+    """Dispatch ``sys.argv[1]`` to the subcommand; return its exit status."""
+    argv = list(sys.argv if argv is None else argv)
+    if len(argv) < 2 or argv[1] in ('-h', '--help'):
+        print(_USAGE)
+        return 0 if len(argv) >= 2 else 2
+    command, rest = argv[1], argv[2:]
+    if command == 'record':
+        from sernn_experiment.recorder_node import main as record
+        return record(['sernn-experiment record', *rest])
+    if command == 'replay':
+        from sernn_experiment.replay import main as replay
+        return replay(['sernn-experiment replay', *rest])
+    if command == 'info':
+        from sernn_experiment.bag_reader import main as info
+        return info(rest)
+    print(f'sernn-experiment: unknown command {command!r}\n{_USAGE}', file=sys.stderr)
+    return 2
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,212 @@
+"""Replay a bag onto its topics: the ``sernn_replay`` node.
+
+Each message is published unchanged (``Publisher.publish(bytes)``, a raw
+serialized publish) on its recorded topic, with the type named by the topic's
+schema, in log (receive) time order, either
+
+* with the recorded timing, scaled by ``rate`` (2.0 = twice as fast), paced
+  on the steady clock; or
+* in lockstep: as fast as the subscribers take them; after each message the
+  player waits until every matched subscription has acknowledged it
+  (``wait_for_all_acked``, reliable publishers that keep all samples).
+
+``/clock`` (rosgraph_msgs/Clock): with ``clock='auto'`` (default), a bag
+that recorded ``/clock`` has it replayed like any other topic; otherwise a
+clock message carrying the message's recorded log time is published before
+each message.  ``'log_time'`` always does the latter (and skips a recorded
+``/clock``), ``'none'`` publishes no clock.
+
+Command line::
+
+    sernn_replay BAG [--rate R | --lockstep] [--topics T ...] [--clock auto|log_time|none]
+        [--wait-for-subscribers SECONDS] [--ros-args ...]
+"""
+
+import argparse
+import sys
+import time
+
+import rclpy
+from rclpy.clock import Clock, ClockType
+from rclpy.duration import Duration
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.time import Time
+import yaml
+
+from sernn_experiment.bag_reader import bag_info, read_messages
+from sernn_experiment.recorder_node import _import_message_type
+
+__all__ = ['BagPlayer', 'main']
+
+CLOCK_TOPIC = '/clock'
+
+
+def _publisher_qos(offered_yaml, lockstep):
+    """Publisher QoS from a channel's ``offered_qos_profiles`` string."""
+    offers = yaml.safe_load(offered_yaml) if offered_yaml else []
+    offers = offers or []
+    reliable = lockstep or all(o.get('reliability') != 'best_effort' for o in offers)
+    transient = bool(offers) and all(o.get('durability') == 'transient_local' for o in offers)
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_ALL if lockstep else HistoryPolicy.KEEP_LAST,
+        depth=1000,
+        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if transient else DurabilityPolicy.VOLATILE)
+
+
+class BagPlayer(Node):
+    """A node that publishes a bag's messages.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Bag directory or ``.mcap`` file.
+    rate : float, optional
+        Playback speed factor for recorded timing (default 1.0).
+    lockstep : bool, optional
+        Ignore timing; publish each message once the previous one is
+        acknowledged by every subscriber (default False).
+    topics : iterable of str, optional
+        Replay only these topics.
+    clock : {'auto', 'log_time', 'none'}, optional
+        See the module docstring.
+    ack_timeout : float, optional
+        Lockstep: seconds to wait for acknowledgements of one message.
+    node_name : str, optional
+    context : rclpy.context.Context, optional
+    """
+
+    def __init__(self, path, rate=1.0, lockstep=False, topics=None, clock='auto',
+                 ack_timeout=10.0, node_name='sernn_replay', context=None):
+        super().__init__(node_name, context=context, start_parameter_services=False)
+        if not rate > 0:
+            raise ValueError(f'rate must be > 0, got {rate!r}')
+        if clock not in ('auto', 'log_time', 'none'):
+            raise ValueError(f"clock must be 'auto', 'log_time' or 'none', got {clock!r}")
+        self.path = path
+        self.rate = float(rate)
+        self.lockstep = bool(lockstep)
+        self.ack_timeout = Duration(seconds=ack_timeout)
+        info = bag_info(path)
+        wanted = set(info['topics']) if topics is None else set(topics)
+        missing = wanted - set(info['topics'])
+        if missing:
+            raise ValueError(f'topics not in the bag: {sorted(missing)}')
+        self._synthesize_clock = clock == 'log_time' or (
+            clock == 'auto' and CLOCK_TOPIC not in info['topics'])
+        if self._synthesize_clock or clock == 'none':
+            wanted.discard(CLOCK_TOPIC)
+        self.topics = sorted(wanted)
+        self._topic_publishers = {}
+        for topic in self.topics:
+            entry = info['topics'][topic]
+            self._topic_publishers[topic] = self.create_publisher(
+                _import_message_type(entry['type']), topic,
+                _publisher_qos(entry['offered_qos_profiles'], self.lockstep))
+        self._clock_publisher = None
+        if self._synthesize_clock:
+            from rosgraph_msgs.msg import Clock as ClockMessage
+            self._clock_message = ClockMessage
+            self._clock_publisher = self.create_publisher(
+                ClockMessage, CLOCK_TOPIC,
+                QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                           history=(HistoryPolicy.KEEP_ALL if self.lockstep
+                                    else HistoryPolicy.KEEP_LAST)))
+        self.published = {topic: 0 for topic in self.topics}
+
+    def wait_for_subscribers(self, timeout, topics=None):
+        """Wait until each of ``topics`` (default: all replayed) has a matched subscriber.
+
+        Returns
+        -------
+        bool
+            False if ``timeout`` seconds passed first.
+        """
+        topics = self.topics if topics is None else topics
+        deadline = time.monotonic() + timeout
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        while any(self._topic_publishers[t].get_subscription_count() < 1 for t in topics):
+            if time.monotonic() > deadline:
+                return False
+            steady.sleep_for(Duration(seconds=0.01))
+        return True
+
+    def _publish(self, publisher, data):
+        publisher.publish(data)
+        if self.lockstep and not publisher.wait_for_all_acked(self.ack_timeout):
+            self.get_logger().warn(
+                f'{publisher.topic_name}: not acknowledged within '
+                f'{self.ack_timeout.nanoseconds / 1e9:.1f} s', throttle_duration_sec=1.0)
+
+    def play(self):
+        """Publish the bag once; return ``{topic: messages published}``."""
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        start_wall = None
+        start_log = None
+        for message in read_messages(self.path, topics=self.topics, decode=False,
+                                     log_time_order=True):
+            if not self.context.ok():
+                break
+            if not self.lockstep:
+                if start_wall is None:
+                    start_wall, start_log = steady.now().nanoseconds, message.log_time
+                target = start_wall + int((message.log_time - start_log) / self.rate)
+                steady.sleep_until(Time(nanoseconds=target, clock_type=ClockType.STEADY_TIME))
+            if self._clock_publisher is not None:
+                clock = self._clock_message()
+                clock.clock.sec, clock.clock.nanosec = divmod(message.log_time, 1_000_000_000)
+                self._publish(self._clock_publisher, clock)
+            self._publish(self._topic_publishers[message.topic], message.data)
+            self.published[message.topic] += 1
+        return dict(self.published)
+
+
+def _parse_args(argv):
+    parser = argparse.ArgumentParser(prog='sernn_replay',
+                                     description='Publish a bag back onto its topics.')
+    parser.add_argument('bag', help='bag directory or .mcap file')
+    timing = parser.add_mutually_exclusive_group()
+    timing.add_argument('--rate', type=float, default=1.0,
+                        help='speed factor for recorded timing (default %(default)s)')
+    timing.add_argument('--lockstep', action='store_true',
+                        help='as fast as the subscribers acknowledge, ignoring timing')
+    parser.add_argument('--topics', nargs='+', help='replay only these topics')
+    parser.add_argument('--clock', choices=('auto', 'log_time', 'none'), default='auto')
+    parser.add_argument('--wait-for-subscribers', type=float, default=0.0, metavar='SECONDS',
+                        help='first wait up to SECONDS for a subscriber on every topic')
+    parser.add_argument('--node-name', default='sernn_replay')
+    return parser.parse_args(argv)
+
+
+def main(args=None):
+    """Entry point of ``sernn_replay`` (see the module docstring)."""
+    argv = sys.argv if args is None else args
+    options = _parse_args(rclpy.utilities.remove_ros_args(argv)[1:])
+    rclpy.init(args=argv)
+    node = None
+    status = 0
+    try:
+        node = BagPlayer(options.bag, rate=options.rate, lockstep=options.lockstep,
+                         topics=options.topics, clock=options.clock,
+                         node_name=options.node_name)
+        if options.wait_for_subscribers > 0 and not node.wait_for_subscribers(
+                options.wait_for_subscribers):
+            node.get_logger().error(
+                f'no subscriber on some topics after {options.wait_for_subscribers} s')
+            status = 1
+        else:
+            counts = node.play()
+            print(f'sernn_replay: published {counts}', flush=True)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return status
+
+
+if __name__ == '__main__':
+    sys.exit(main())
