@@ -1,0 +1,373 @@
+"""``puma_sim``: the simulated PUMA arm as a ROS 2 node (a thin adapter).
+
+The physics is :class:`puma_sim.simulator.ArmSimulator`; this module turns
+messages into arrays, calls it, and publishes.
+
+Topics (names remappable)
+-------------------------
+``/joint_states`` (sensor_msgs/JointState, published)
+    ``name`` = ``joint_names``; ``velocity`` = measured (noisy) qd(k) [rad/s];
+    ``effort`` = torque applied over the last step k-1 -> k, after saturation
+    [N m] (zeros at k = 0); ``position`` = measured q(k) [rad] only if
+    ``publish_position`` (else empty).  ``header.stamp`` = sim time k Ts.
+``/puma/ground_truth`` (sensor_msgs/JointState, published)
+    true q(k), qd(k), and the same effort; for evaluation only.
+``/clock`` (rosgraph_msgs/Clock, published)
+    sim time k Ts, once per sample (other nodes run with ``use_sim_time``).
+``/diagnostics`` (diagnostic_msgs/DiagnosticArray, published every
+``diagnostics_period`` wall seconds and at the end)
+    one status ``puma_sim``: mode, state, sample, saturation counts, rejected,
+    unsolicited and held commands, safe stops, step rate, payload, seed.
+``/effort_controller/commands`` (std_msgs/Float64MultiArray, subscribed)
+    ros2_control forward-command convention: ``data`` = n joint torques
+    [N m] in ``joint_names`` order, ``layout`` ignored.  A message with the
+    wrong length or a non-finite value is dropped with a throttled warning
+    and counted (``rejected_commands``); the last valid command (zeros before
+    the first) is held.
+
+All topics are reliable, keep-last 100 (``/clock`` keep-last 10).
+
+Modes
+-----
+``lockstep`` (deterministic; the default)
+    1. Startup: wait (wall clock, ``startup_timeout``, 0 = forever) until
+       ``/joint_states`` has ``min_state_subscribers`` matched subscribers and
+       the command topic has a publisher; then publish state 0.
+    2. **Which command is u(k)**: the first command message received after
+       state k was published is u(k) (a controller sends exactly one command
+       in response to each state).  The sim then steps with it (or, if it is
+       rejected, with the last valid command held: a rejected reply still
+       counts as the reply to state k, so the loop never deadlocks) and
+       publishes state k+1.  Commands received before state 0, or after the
+       final state, are ignored and counted as ``unsolicited_commands``.
+    3. After the final sample K = round(duration / Ts) (``duration`` > 0) is
+       published, the node waits for its reliable messages to be
+       acknowledged and exits with status 0.
+``realtime``
+    A wall timer of period ``Ts / speed_factor`` steps the sim with the last
+    valid command (zero-order hold; ticks without a new command are counted
+    as ``held_commands``).  Safe stop: when no valid command has arrived for
+    ``command_timeout`` wall seconds (and before the first command), the
+    sim steps with ``safe_stop``: ``brake`` (default; joint brakes engaged,
+    qd = 0 and q held, zero motor torque, like the PUMA's power-off brakes)
+    or ``zero_torque``.  A new valid command releases the stop.  Each entry
+    into the stop after running is counted (``safe_stops``).
+
+Parameters: see :func:`puma_sim.config.parameter_specs`; all declared with
+descriptions and ranges, validated at start (an invalid value ends the node
+with status 2 and a message naming parameter, value and what is allowed).
+At run time only the noise variances may change; other changes are refused.
+"""
+
+import sys
+import time
+
+import numpy as np
+import rclpy
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                SetParametersResult)
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.duration import Duration
+from rclpy.exceptions import ParameterException
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.task import Future
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+
+from .config import SimulatorConfig, _check, parameter_specs
+from .simulator import ArmSimulator
+
+EXIT_OK, EXIT_CONFIG, EXIT_STARTUP = 0, 2, 3
+RELIABLE = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST,
+                      reliability=ReliabilityPolicy.RELIABLE)
+
+
+def _descriptor(spec):
+    """ParameterDescriptor (description, range) for one ParameterSpec."""
+    descriptor = ParameterDescriptor(description=spec.description)
+    if spec.kind == 'double':
+        descriptor.floating_point_range = [FloatingPointRange(
+            from_value=float(spec.low), to_value=float(spec.high), step=0.0)]
+    elif spec.kind == 'int':
+        descriptor.integer_range = [IntegerRange(
+            from_value=int(spec.low), to_value=int(spec.high), step=1)]
+    elif spec.choices:
+        descriptor.additional_constraints = f'one of {list(spec.choices)}'
+    elif spec.kind == 'double_array':
+        descriptor.additional_constraints = (
+            f'1 or n values, each in [{spec.low}, {spec.high}]')
+    return descriptor
+
+
+class PumaSimNode(Node):
+    """The ``puma_sim`` node; see the module docstring for its contract."""
+
+    def __init__(self):
+        super().__init__('puma_sim')
+        self.config = self._declare_and_validate()
+        self.sim = ArmSimulator(self.config)
+        self.done = Future()
+        self._Ts_ns = int(round(self.config.sample_time * 1e9))
+        self._last_command = np.zeros(self.sim.n)
+        self._new_command = False
+        self._last_command_wall = None
+        self.rejected_commands = 0
+        self.unsolicited_commands = 0
+        self.held_commands = 0
+        self.safe_stops = 0
+        self._state = 'waiting'
+        self._started = False
+        self._start_wall = time.monotonic()
+        self._rate_mark = (self._start_wall, 0)
+        self._step_rate = 0.0
+
+        self.state_pub = self.create_publisher(JointState, '/joint_states', RELIABLE)
+        self.truth_pub = self.create_publisher(JointState, '/puma/ground_truth', RELIABLE)
+        self.clock_pub = self.create_publisher(Clock, '/clock', 10)
+        self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.command_sub = self.create_subscription(
+            Float64MultiArray, '/effort_controller/commands', self._on_command, RELIABLE)
+        self.add_on_set_parameters_callback(self._check_parameters)
+        self.add_post_set_parameters_callback(self._apply_parameters)
+        self.diag_timer = self.create_timer(self.config.diagnostics_period,
+                                            self._publish_diagnostics)
+        if self.config.mode == 'lockstep':
+            self.startup_timer = self.create_timer(0.02, self._lockstep_startup)
+        else:
+            self._started = True
+            self._publish_state()
+            period = self.config.sample_time / self.config.speed_factor
+            self.step_timer = self.create_timer(period, self._realtime_tick)
+        self.get_logger().info(
+            f'{self.config.arm_model} arm, {self.config.mode} mode, Ts = '
+            f'{self.config.sample_time} s, {self.config.integrator} x{self.config.substeps}, '
+            f'noise seed {self.sim.seed}, joints {self.sim.joint_names}')
+
+    # --- parameters -----------------------------------------------------
+
+    def _declare_and_validate(self):
+        """Declare every parameter (arm_model first: it sets the defaults); validate."""
+        values = {}
+        arm_model = self._declare(parameter_specs()[0])
+        for spec in parameter_specs(arm_model if isinstance(arm_model, str) else 'puma3'):
+            values[spec.name] = arm_model if spec.name == 'arm_model' else self._declare(spec)
+        return SimulatorConfig.from_dict(values)
+
+    def _declare(self, spec):
+        try:
+            return self.declare_parameter(spec.name, spec.default, _descriptor(spec)).value
+        except ParameterException as error:
+            raise ValueError(f"parameter '{spec.name}': {error} ("
+                             f"{_descriptor(spec).additional_constraints or spec.description})"
+                             ) from None
+
+    def _check_parameters(self, parameters):
+        specs = {s.name: s for s in parameter_specs(self.config.arm_model)}
+        for parameter in parameters:
+            spec = specs.get(parameter.name)
+            if spec is None or not spec.runtime:
+                allowed = [s.name for s in specs.values() if s.runtime]
+                return SetParametersResult(
+                    successful=False,
+                    reason=f"'{parameter.name}' cannot change at run time (only {allowed})")
+            try:
+                _check(spec, parameter.value, self.sim.n)
+            except ValueError as error:
+                return SetParametersResult(successful=False, reason=str(error))
+        return SetParametersResult(successful=True)
+
+    def _apply_parameters(self, parameters):
+        for parameter in parameters:
+            if parameter.name == 'velocity_noise_variance':
+                self.sim.set_noise_variance(velocity=parameter.value)
+            elif parameter.name == 'position_noise_variance':
+                self.sim.set_noise_variance(position=parameter.value)
+            self.get_logger().info(f"'{parameter.name}' set to {parameter.value}")
+
+    # --- commands -------------------------------------------------------
+
+    def _decode(self, msg):
+        """Command torques from a Float64MultiArray, or None if invalid."""
+        data = np.asarray(msg.data, dtype=float)
+        if data.shape != (self.sim.n,) or not np.all(np.isfinite(data)):
+            self.rejected_commands += 1
+            self.get_logger().warn(
+                f'rejected command: expected {self.sim.n} finite torques '
+                f'(order {self.sim.joint_names}), got {len(data)} values {data.tolist()[:8]}; '
+                f'holding the last valid command ({self.rejected_commands} rejected so far)',
+                throttle_duration_sec=1.0)
+            return None
+        return data
+
+    def _on_command(self, msg):
+        command = self._decode(msg)
+        if command is not None:
+            self._last_command = command
+            self._new_command = True
+            self._last_command_wall = time.monotonic()
+        if self.config.mode != 'lockstep':
+            return
+        if not self._started or self.done.done():
+            self.unsolicited_commands += 1
+            return
+        # lockstep: this is u(k), the first command after state k was published
+        self.sim.step(self._last_command)
+        self._after_step()
+
+    # --- stepping -------------------------------------------------------
+
+    def _lockstep_startup(self):
+        subscribers = self.state_pub.get_subscription_count()
+        commanders = self.count_publishers(self.command_sub.topic_name)
+        if subscribers >= self.config.min_state_subscribers and commanders >= 1:
+            self.startup_timer.cancel()
+            self._started = True
+            self._state = 'running'
+            self._rate_mark = (time.monotonic(), self.sim.k)
+            self._publish_state()
+            return
+        waited = time.monotonic() - self._start_wall
+        if self.config.startup_timeout > 0 and waited > self.config.startup_timeout:
+            self.get_logger().error(
+                f'startup_timeout: after {waited:.1f} s, /joint_states has {subscribers} '
+                f'subscriber(s) (need {self.config.min_state_subscribers}) and '
+                f'{self.command_sub.topic_name} {commanders} publisher(s) (need 1)')
+            self.startup_timer.cancel()
+            self._finish(EXIT_STARTUP)
+
+    def _realtime_tick(self):
+        if self.done.done():
+            return
+        now = time.monotonic()
+        timed_out = (self._last_command_wall is None
+                     or now - self._last_command_wall > self.config.command_timeout)
+        if timed_out:
+            if self._state == 'running':
+                self.safe_stops += 1
+                self.get_logger().warn(
+                    f'no valid command for {self.config.command_timeout} s: safe stop '
+                    f'({self.config.safe_stop})')
+            self._state = 'safe_stop'
+            if self.config.safe_stop == 'brake':
+                self.sim.step_braked()
+            else:
+                self.sim.step(np.zeros(self.sim.n))
+        else:
+            if self._state != 'running':
+                self.get_logger().info('commands arriving: running')
+            self._state = 'running'
+            if not self._new_command:
+                self.held_commands += 1
+            self.sim.step(self._last_command)
+        self._new_command = False
+        self._after_step()
+
+    def _after_step(self):
+        self._publish_state()
+        if self.sim.finished:
+            self._state = 'finished'
+            self.get_logger().info(f'final sample k = {self.sim.k} reached')
+            self._finish(EXIT_OK)
+
+    def _finish(self, code):
+        self._publish_diagnostics()
+        for publisher in (self.state_pub, self.truth_pub):
+            publisher.wait_for_all_acked(Duration(seconds=2.0))
+        if not self.done.done():
+            self.done.set_result(code)
+
+    # --- publishing -----------------------------------------------------
+
+    def _stamp(self):
+        t_ns = self.sim.k * self._Ts_ns
+        return Time(sec=t_ns // 1_000_000_000, nanosec=t_ns % 1_000_000_000)
+
+    def _publish_state(self):
+        stamp = self._stamp()
+        sim = self.sim
+        effort = sim.applied_effort.tolist()
+        measured = JointState()
+        measured.header.stamp = stamp
+        measured.name = sim.joint_names
+        measured.velocity = sim.measured_velocity.tolist()
+        measured.effort = effort
+        position = sim.measured_position
+        if position is not None:
+            measured.position = position.tolist()
+        truth = JointState()
+        truth.header.stamp = stamp
+        truth.name = sim.joint_names
+        truth.position = sim.q.tolist()
+        truth.velocity = sim.qd.tolist()
+        truth.effort = effort
+        self.clock_pub.publish(Clock(clock=stamp))
+        self.truth_pub.publish(truth)
+        self.state_pub.publish(measured)
+
+    def _publish_diagnostics(self):
+        now = time.monotonic()
+        mark_time, mark_k = self._rate_mark
+        if now > mark_time:
+            self._step_rate = (self.sim.k - mark_k) / (now - mark_time)
+        self._rate_mark = (now, self.sim.k)
+        sim = self.sim
+        status = DiagnosticStatus()
+        warn = self._state in ('safe_stop',) or (self._state == 'waiting' and self._started)
+        status.level = DiagnosticStatus.WARN if warn else DiagnosticStatus.OK
+        status.name = 'puma_sim'
+        status.hardware_id = 'puma_sim'
+        status.message = self._state
+        values = {
+            'mode': self.config.mode,
+            'state': self._state,
+            'sample': sim.k,
+            'sim_time': f'{sim.t:.6f}',
+            'saturation_count': sim.saturation_count,
+            'saturation_per_joint': sim.saturation_per_joint.tolist(),
+            'rejected_commands': self.rejected_commands,
+            'unsolicited_commands': self.unsolicited_commands,
+            'held_commands': self.held_commands,
+            'safe_stops': self.safe_stops,
+            'step_rate_hz': f'{self._step_rate:.1f}',
+            'payload_mass': sim.payload,
+            'noise_seed': sim.seed,
+            'integrator': f'{self.config.integrator} x{self.config.substeps}',
+        }
+        status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
+        array = DiagnosticArray()
+        array.header.stamp = self._stamp()
+        array.status = [status]
+        self.diag_pub.publish(array)
+
+
+def main(args=None):
+    """Run the node; returns the exit status (0 ok, 2 bad parameter, 3 startup timeout)."""
+    rclpy.init(args=args)
+    node = None
+    executor = SingleThreadedExecutor()
+    code = EXIT_OK
+    try:
+        node = PumaSimNode()
+        executor.add_node(node)
+        executor.spin_until_future_complete(node.done)
+        if node.done.done():
+            code = node.done.result()
+    except ValueError as error:
+        print(f'puma_sim: {error}', file=sys.stderr)
+        code = EXIT_CONFIG
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        executor.shutdown()
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+if __name__ == '__main__':
+    sys.exit(main())
