@@ -125,6 +125,16 @@ class _Network:
         self._yhat_next = np.zeros(self.P)     # yhat(k+1) from the last predict
         self._yhat = np.zeros(self.P)          # yhat(k), prediction of the current sample
 
+    @property
+    def n_outputs(self):
+        """P, number of outputs."""
+        return self.P
+
+    @property
+    def n_inputs(self):
+        """M, number of external inputs."""
+        return self.M
+
     # -- weights ---------------------------------------------------------------
     def weight_shapes(self):
         """Ordered dict name -> shape of every weight matrix."""

@@ -1,0 +1,325 @@
+"""``sernn-bench``: reproduction of thesis chapter 6 (tables 6.1-6.10) and timings.
+
+``sernn-bench reproduce [--seeds A:B] [--out DIR] [--quick]``
+    1. both thesis methods (presets ``thesis_proposed``, ``thesis_conventional``)
+       and the ``recommended`` preset on plants 1-5 x weight sets I-IV (IV: seed 0),
+       the table entries of tables 6.1-6.10 and one figure per case;
+    2. random weight sets (set IV) for seeds A..B-1 (default 0:100) per plant
+       and method: success rates;
+    3. an ablation architecture x estimator x forgetting x reset, and the
+       readings of the MRLS term (error posterior/prior, scale), on random seeds;
+    4. ``summary.json`` and ``report.md`` in DIR.
+``sernn-bench timing [--steps N]``
+    median time per online step (single layer P = 3, two-layer plant-5 net).
+"""
+
+import argparse
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from sernn_ident.benchmarks import PLANTS, benchmark_data
+from sernn_ident.config import load_preset
+from sernn_ident.network import build_network
+from sernn_ident.online import run_online, score
+from sernn_ident.weights import WEIGHT_SETS, weight_set
+
+METHODS = ('conventional', 'proposed', 'recommended')
+PRESET_OF = {'conventional': 'thesis_conventional', 'proposed': 'thesis_proposed',
+             'recommended': 'recommended'}
+THESIS_CLAIM = {'proposed': 20, 'conventional': 7}
+
+
+def _seeds(text):
+    a, b = text.split(':')
+    return list(range(int(a), int(b)))
+
+
+def _progress(msg):
+    print(msg, flush=True)
+
+
+def run_case(cfg, plant, init, data_cache):
+    """Run one identification case; returns (run, score)."""
+    u, y = data_cache[plant]
+    net = build_network(y.shape[1], u.shape[1], cfg, init)
+    run = run_online(net, u, y)
+    return run, score(run)
+
+
+def _label_tracking(x):
+    return 'Good' if x < 0.1 else ('Not Bad' if x < 0.3 else 'Bad')
+
+
+def _label_ss(s):
+    if not s['identifiable']:
+        return 'Divergent'
+    return 'Excellent' if s['ss_error_max'] < 0.05 else (
+        'Good' if s['ss_error_max'] < 0.1 else 'Bad')
+
+
+def _fmt(x, nd=3):
+    if x is None:
+        return '-'
+    if isinstance(x, float) and not np.isfinite(x):
+        return 'inf'
+    return f'{x:.{nd}g}'
+
+
+def figure_case(path, plant, ws, runs):
+    """Thesis-style figure of one case: (a) conventional vs (b) proposed columns."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    methods = [m for m in ('conventional', 'proposed') if m in runs]
+    fig, axes = plt.subplots(5, len(methods), figsize=(6 * len(methods), 13), squeeze=False)
+    for c, m in enumerate(methods):
+        run = runs[m]
+        n = run['y'].shape[0]
+        k = np.arange(n)
+        ax = axes[0, c]
+        for j in range(run['y'].shape[1]):
+            ax.plot(k, run['y'][:, j], 'k-', lw=1, label=f'plant y{j + 1}')
+            ax.plot(k, run['yhat'][:, j], '--', lw=1, label=f'model y{j + 1}')
+        ax.set_title(f'({"ab"[c]}) {m}: plant {plant}, weight set {ws}')
+        ax.legend(fontsize=7)
+        axes[1, c].plot(k, run['error'])
+        axes[1, c].set_ylabel('identification error')
+        for r, key, ylab in ((2, 'forgetting', 'forgetting factor'),
+                             (3, 'trace', 'trace P'), (4, 'q_sum', 'sum of Q')):
+            ax = axes[r, c]
+            for ln, arr in run[key].items():
+                for j in range(arr.shape[1]):
+                    ax.plot(k, arr[:, j], lw=0.8, label=f'{ln} {j + 1}')
+            ax.set_ylabel(ylab)
+            ax.legend(fontsize=7)
+            if key == 'trace':
+                ax.set_yscale('log')
+        axes[4, c].set_xlabel('sample k')
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+
+
+def reproduce(args):
+    out = Path(args.out)
+    (out / 'figures').mkdir(parents=True, exist_ok=True)
+    seeds = _seeds(args.seeds) if args.seeds else list(range(10 if args.quick else 100))
+    abl_seeds = seeds[:args.ablation_seeds if args.ablation_seeds else (3 if args.quick else 10)]
+    t_start = time.time()
+    cfgs = {m: load_preset(PRESET_OF[m]) for m in METHODS}
+    data = {p: benchmark_data(p) for p in PLANTS}
+    summary = {'config': {m: cfgs[m].to_dict() for m in METHODS},
+               'weight_sets': {}, 'cases': {}, 'random_seeds': {}, 'ablation': [],
+               'mrls_readings': [], 'thesis_claim_successes_of_20': THESIS_CLAIM}
+    # 1. fixed cases --------------------------------------------------------------
+    _progress('[1/4] plants 1-5 x weight sets I-IV (IV = seed 0), three methods')
+    for m in METHODS:
+        summary['cases'][m] = {}
+    for plant in PLANTS:
+        for ws in WEIGHT_SETS:
+            runs = {}
+            for m in METHODS:
+                init = np.random.default_rng(0) if ws == 'IV' else ws
+                run, s = run_case(cfgs[m], plant, init, data)
+                runs[m] = run
+                summary['cases'][m].setdefault(str(plant), {})[ws] = s
+                if ws != 'IV' and m == 'proposed':
+                    net = build_network(data[plant][1].shape[1], data[plant][0].shape[1],
+                                        cfgs[m], ws)
+                    summary['weight_sets'].setdefault(str(plant), {})[ws] = {
+                        k: np.round(v, 6).tolist() for k, v in net.weights.items()}
+            _progress(f'  plant {plant} set {ws:>3}: ' + '  '.join(
+                f'{m} ss={_fmt(summary["cases"][m][str(plant)][ws]["ss_error_max"])}'
+                f'{"" if summary["cases"][m][str(plant)][ws]["identifiable"] else " (lost)"}'
+                for m in METHODS))
+            if not args.no_figures:
+                figure_case(out / 'figures' / f'plant{plant}_set{ws}.png', plant, ws, runs)
+    # 2. random seeds ---------------------------------------------------------------
+    _progress(f'[2/4] random weight sets, seeds {seeds[0]}..{seeds[-1]} ({len(seeds)} per plant)')
+    for m in METHODS:
+        summary['random_seeds'][m] = {}
+        for plant in PLANTS:
+            ok = ident = 0
+            ss = []
+            for sd in seeds:
+                _, s = run_case(cfgs[m], plant, np.random.default_rng(sd), data)
+                ok += s['success']
+                ident += s['identifiable']
+                ss.append(s['ss_error_max'])
+            summary['random_seeds'][m][str(plant)] = dict(
+                n=len(seeds), success_rate=ok / len(seeds), identifiable_rate=ident / len(seeds),
+                ss_error_max_median=float(np.median(ss)))
+            _progress(f'  {m:>12} plant {plant}: success {ok}/{len(seeds)}, '
+                      f'identifiable {ident}/{len(seeds)}  ({time.time() - t_start:.0f} s)')
+    # 3. ablation ---------------------------------------------------------------------
+    _progress(f'[3/4] ablation on {len(abl_seeds)} random seeds per plant')
+    base = cfgs['proposed']
+    for arch in ('two_layer', 'conventional'):
+        for est in ('srls', 'mrls'):
+            for forg in ('constant', 'variable'):
+                for reset in (35, 0):
+                    cfg = base.replace(network=arch, estimator=est, forgetting=forg,
+                                       reset_period=reset)
+                    row = _sweep(cfg, abl_seeds, data)
+                    row.update(network=arch, estimator=est, forgetting=forg, reset_period=reset)
+                    summary['ablation'].append(row)
+                    _progress(f'  {arch:>12} {est} {forg:>8} r={reset:>2}: success '
+                              f'{row["success_rate"]:.2f}, identifiable '
+                              f'{row["identifiable_rate"]:.2f}')
+    for err_reading in ('posterior', 'prior'):
+        for scale in (1.0, 0.3, 0.1, 0.0):
+            cfg = base.replace(mrls_error=err_reading, mrls_scale=scale)
+            row = _sweep(cfg, abl_seeds, data)
+            row.update(mrls_error=err_reading, mrls_scale=scale)
+            summary['mrls_readings'].append(row)
+            _progress(f'  MRLS {err_reading:>9} scale {scale}: success {row["success_rate"]:.2f}')
+    # 4. write ------------------------------------------------------------------------
+    _progress('[4/4] writing summary.json and report.md')
+    summary['elapsed_s'] = time.time() - t_start
+    with open(out / 'summary.json', 'w') as fh:
+        json.dump(_jsonable(summary), fh, indent=1)
+    report = _report(summary)
+    with open(out / 'report.md', 'w') as fh:
+        fh.write(report)
+    print(report)
+    _progress(f'done in {summary["elapsed_s"]:.0f} s; results in {out}')
+    return 0
+
+
+def _sweep(cfg, seeds, data):
+    per_plant = {}
+    ok_all = id_all = 0
+    for plant in PLANTS:
+        ok = ident = 0
+        for sd in seeds:
+            _, s = run_case(cfg, plant, np.random.default_rng(sd), data)
+            ok += s['success']
+            ident += s['identifiable']
+        per_plant[str(plant)] = ok / len(seeds)
+        ok_all += ok
+        id_all += ident
+    n = len(seeds) * len(PLANTS)
+    return dict(success_rate=ok_all / n, identifiable_rate=id_all / n,
+                success_per_plant=per_plant, n_runs=n)
+
+
+def _jsonable(o):
+    if isinstance(o, dict):
+        return {str(k): _jsonable(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [_jsonable(v) for v in o]
+    if isinstance(o, (np.floating, float)):
+        return float(o) if np.isfinite(o) else str(float(o))
+    if isinstance(o, np.integer):
+        return int(o)
+    if isinstance(o, np.bool_):
+        return bool(o)
+    return o
+
+
+def _report(summary):
+    lines = ['# Chapter 6 reproduction', '']
+    for m in METHODS:
+        cases = summary['cases'][m]
+        n_ok = sum(cases[str(p)][w]['success'] for p in PLANTS for w in WEIGHT_SETS)
+        n_id = sum(cases[str(p)][w]['identifiable'] for p in PLANTS for w in WEIGHT_SETS)
+        claim = THESIS_CLAIM.get(m)
+        lines += [f'## {m}: {n_ok}/20 identified with ss error < 0.1, {n_id}/20 identifiable'
+                  + (f' (thesis claims {claim}/20)' if claim else ''), '',
+                  '| plant | set | identifiable | initial rms | ss max err | rmse | '
+                  'trace out (ss min..max) | trace hid | alert | Q sum (out) |',
+                  '|---|---|---|---|---|---|---|---|---|---|']
+        for p in PLANTS:
+            for w in WEIGHT_SETS:
+                s = cases[str(p)][w]
+                lo = s['layers']['output']
+                hi = s['layers'].get('hidden', {})
+                lines.append(
+                    f'| {p} | {w} | {"O.K." if s["identifiable"] else "Wind-up/lost"} | '
+                    f'{_fmt(s["initial_rmse"])} ({_label_tracking(s["initial_rmse"])}) | '
+                    f'{_fmt(s["ss_error_max"])} ({_label_ss(s)}) | {_fmt(s["rmse"])} | '
+                    f'{_fmt(lo["trace_min"])}..{_fmt(lo["trace_max"])} | '
+                    f'{_fmt(hi.get("trace_min"))}..{_fmt(hi.get("trace_max"))} | '
+                    f'{"Alert" if lo["alert"] and hi.get("alert", True) else "Poorly"} | '
+                    f'{_fmt(lo["q_sum_final"][0]) if lo["q_sum_final"] else "-"} |')
+        lines.append('')
+    lines += ['## Random weight sets (set IV): success rate (ss max error < 0.1) per plant', '',
+              '| method | ' + ' | '.join(f'plant {p}' for p in PLANTS) + ' |',
+              '|---|' + '---|' * len(PLANTS)]
+    for m in METHODS:
+        r = summary['random_seeds'][m]
+        lines.append(f'| {m} | ' + ' | '.join(
+            f'{r[str(p)]["success_rate"]:.2f} (id {r[str(p)]["identifiable_rate"]:.2f})'
+            for p in PLANTS) + ' |')
+    lines += ['', '## Ablation (random seeds, all plants): success rate', '',
+              '| network | estimator | forgetting | reset | success | identifiable | '
+              'per plant 1..5 |', '|---|---|---|---|---|---|---|']
+    for row in summary['ablation']:
+        lines.append(f'| {row["network"]} | {row["estimator"]} | {row["forgetting"]} | '
+                     f'{row["reset_period"]} | {row["success_rate"]:.2f} | '
+                     f'{row["identifiable_rate"]:.2f} | '
+                     + ' '.join(f'{v:.2f}' for v in row['success_per_plant'].values()) + ' |')
+    lines += ['', '## Readings of the MRLS term (proposed preset otherwise)', '',
+              '| mrls_error | mrls_scale | success | identifiable | per plant 1..5 |',
+              '|---|---|---|---|---|']
+    for row in summary['mrls_readings']:
+        lines.append(f'| {row["mrls_error"]} | {row["mrls_scale"]} | {row["success_rate"]:.2f} | '
+                     f'{row["identifiable_rate"]:.2f} | '
+                     + ' '.join(f'{v:.2f}' for v in row['success_per_plant'].values()) + ' |')
+    return '\n'.join(lines) + '\n'
+
+
+def timing(args):
+    """Median time per online step over ``args.steps`` steps."""
+    rng = np.random.default_rng(0)
+    rows = []
+    cases = [('single layer P=3 M=3', 'recommended', 'single_layer', 3, 3),
+             ('two-layer plant 5 (P=2 M=2 N=2), proposed', 'thesis_proposed', 'two_layer', 2, 2),
+             ('two-layer plant 5 (P=2 M=2 N=2), recommended', 'recommended', None, 2, 2),
+             ('conventional plant 5 (P=2 M=2 N=2)', 'thesis_conventional', None, 2, 2)]
+    for name, preset, network, P, M in cases:
+        cfg = load_preset(preset)
+        if network:
+            cfg = cfg.replace(network=network)
+        net = build_network(P, M, cfg, np.random.default_rng(1))
+        y = 0.3 * np.sin(0.01 * np.arange(args.steps)[:, None] * np.arange(1, P + 1)) \
+            + 0.01 * rng.standard_normal((args.steps, P))
+        u = 0.3 * np.cos(0.013 * np.arange(args.steps)[:, None] * np.arange(1, M + 1))
+        t = np.empty(args.steps)
+        with np.errstate(all='ignore'):
+            for k in range(args.steps):
+                t0 = time.perf_counter()
+                net.step(y[k], u[k])
+                t[k] = time.perf_counter() - t0
+        rows.append((name, preset, np.median(t) * 1e6, np.percentile(t, 99) * 1e6))
+    print(f'{"network":48s} {"preset":20s} {"median us":>10s} {"p99 us":>10s}')
+    for name, preset, med, p99 in rows:
+        print(f'{name:48s} {preset:20s} {med:10.1f} {p99:10.1f}')
+    return 0
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog='sernn-bench', description=__doc__.split('\n')[0])
+    sub = parser.add_subparsers(dest='cmd', required=True)
+    rp = sub.add_parser('reproduce', help='tables 6.1-6.10, random seeds, ablation')
+    rp.add_argument('--seeds', help='random seeds A:B (default 0:100, --quick 0:10)')
+    rp.add_argument('--out', default='bench_out/ch6', help='output directory')
+    rp.add_argument('--quick', action='store_true', help='fewer seeds')
+    rp.add_argument('--ablation-seeds', type=int, default=None,
+                    help='seeds per plant in the ablation (default 10, --quick 3)')
+    rp.add_argument('--no-figures', action='store_true')
+    tp = sub.add_parser('timing', help='median time per online step')
+    tp.add_argument('--steps', type=int, default=10000)
+    args = parser.parse_args(argv)
+    if args.cmd == 'reproduce':
+        return reproduce(args)
+    return timing(args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())
