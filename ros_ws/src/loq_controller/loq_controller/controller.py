@@ -1,0 +1,447 @@
+"""``LoqController``: the LOQ self-tuning controller of thesis chapter 7, and its baselines.
+
+Plain numpy, no ROS.  One call per sample::
+
+    ctrl = LoqController(ControllerConfig.from_dict(params), reference, model=None)
+    tau_k = ctrl.compute(k, ydot_k, snapshot)    # snapshot: A, B, C, E_o of sample k
+
+Modes: ``loq`` (the law of :mod:`loq_controller.control_law` with the
+start-up measures of :mod:`loq_controller.startup`), ``pd`` (fixed gains, no
+model), ``computed_torque`` (oracle, needs the simulator's model object).
+
+Presets: ``default`` (every measure this package found useful, on) and
+``thesis`` (the pure law 7.4 as derived, every extension off).  Parameters
+given with a preset override it.
+"""
+
+import dataclasses
+
+import numpy as np
+from sernn_ident.activation import Activation
+
+from .baselines import ComputedTorqueController, PDController
+from .control_law import loq_control, loq_target
+from .position_estimate import PositionIntegrator
+from .startup import LOQ, Supervisor
+
+MODES = ('loq', 'pd', 'computed_torque')
+_CHOICES = {
+    'mode': MODES,
+    'reference_prediction': ('exact', 'euler'),
+    'position_observation': ('ginv', 'linear'),
+}
+_PER_JOINT = ('Q', 'R', 'rho', 'torque_limit', 'pd_kp', 'pd_kd', 'pd_ki', 'ct_kp', 'ct_kd',
+              'q0', 'dither_amplitude')
+_RUNTIME = ('Q', 'R', 'rho')
+
+
+@dataclasses.dataclass
+class ControllerConfig:
+    """Every parameter of the controller (units SI; per-joint lists may be scalars).
+
+    Attributes
+    ----------
+    mode : str
+        ``loq``, ``pd`` or ``computed_torque``.
+    n_joints : int
+        P = M, joints controlled.
+    Ts : float
+        Sampling period [s].
+    q0 : list of float
+        Known initial (rest) position Y(0) the integrator starts from [rad].
+    activation_a, activation_b, clip_eps : float
+        g of the identifier (must equal the identifier's).
+    Q, R, rho : list of float
+        Diagonals of the LOQ weights (eq. 7.1): tracking Q > 0, effort
+        R >= 0 [1/(N m)^2], position-over-velocity rho >= 0 [1/s].
+    torque_limit : list of float
+        Actuator limit per joint [N m] (the simulator's).
+    clip_torque : bool
+        Clip the command to ``torque_limit`` (the simulator saturates anyway;
+        off in ``thesis``).
+    reference_prediction : str
+        ``exact``: q_d((k+1) Ts) from the reference; ``euler``: the thesis's
+        ``Y_d(k+1) = Y_d(k) + ydot_d(k) Ts``.
+    position_observation : str
+        ``ginv``: p = ginv(position) as eq. 7.1; ``linear``: p = position.
+    pd_kp, pd_kd, pd_ki : list of float
+        Safe law / PD baseline gains [N m/rad], [N m s/rad], [N m/(rad s)].
+    pd_integral_limit : float
+        Bound on the PID integral torque [N m].
+    ct_kp, ct_kd : list of float
+        Computed-torque outer loop [1/s^2], [1/s].
+    startup : bool
+        Start-up PD phase with blended hand-over (see :mod:`.startup`).
+    startup_min_time : float
+        Shortest start-up phase [s].
+    startup_error_threshold : float
+        Running RMS of E_o below which the LOQ law takes over [rad/s].
+    error_window : float
+        Time constant of that running RMS [s].
+    blend_time : float
+        Duration of the linear hand-over ramp [s].
+    supervisor : bool
+        Fallback to the safe law on implausible torque or error.
+    supervisor_torque_ratio : float
+        |U*_j| above this times torque_limit_j counts as implausible.
+    supervisor_samples : int
+        Consecutive implausible samples that trigger the fallback.
+    supervisor_error_threshold : float
+        Running RMS of E_o that triggers the fallback [rad/s].
+    supervisor_position_error : float
+        Max |Y - q_d| that triggers the fallback [rad].
+    supervisor_hold_time : float
+        Least time in fallback before a new hand-over [s].
+    torque_rate_limit : float
+        Max |dU/dt| per joint [N m/s]; 0 = off.
+    b_min_singular_ratio : float
+        Floor the singular values of B at this fraction of the largest
+        before the law uses it (projection away from singular); 0 = off.
+    dither_amplitude : list of float
+        Standard deviation of a Gaussian PE dither added to the torque [N m].
+    dither_time : float
+        Dither only during the first dither_time seconds; 0 = always.
+    dither_seed : int
+        Seed of the dither generator.
+    """
+
+    mode: str = 'loq'
+    n_joints: int = 3
+    Ts: float = 0.01
+    q0: list = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    activation_a: float = 1.0
+    activation_b: float = 3.0
+    clip_eps: float = 1e-6
+    Q: list = dataclasses.field(default_factory=lambda: [1.0, 1.0, 1.0])
+    R: list = dataclasses.field(default_factory=lambda: [1e-9, 1e-9, 1e-9])
+    rho: list = dataclasses.field(default_factory=lambda: [10.0, 10.0, 10.0])
+    torque_limit: list = dataclasses.field(default_factory=lambda: [97.6, 186.4, 89.4])
+    clip_torque: bool = True
+    reference_prediction: str = 'exact'
+    position_observation: str = 'ginv'
+    pd_kp: list = dataclasses.field(default_factory=lambda: [800.0, 2000.0, 100.0])
+    pd_kd: list = dataclasses.field(default_factory=lambda: [80.0, 150.0, 3.0])
+    pd_ki: list = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    pd_integral_limit: float = 50.0
+    ct_kp: list = dataclasses.field(default_factory=lambda: [400.0, 400.0, 400.0])
+    ct_kd: list = dataclasses.field(default_factory=lambda: [40.0, 40.0, 40.0])
+    startup: bool = True
+    startup_min_time: float = 0.3
+    startup_error_threshold: float = 0.3
+    error_window: float = 0.1
+    blend_time: float = 0.3
+    supervisor: bool = True
+    supervisor_torque_ratio: float = 2.0
+    supervisor_samples: int = 5
+    supervisor_error_threshold: float = 1.0
+    supervisor_position_error: float = 0.3
+    supervisor_hold_time: float = 0.3
+    torque_rate_limit: float = 0.0
+    b_min_singular_ratio: float = 0.0
+    dither_amplitude: list = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    dither_time: float = 0.0
+    dither_seed: int = 0
+
+    # presets: overrides of the defaults above
+    PRESETS = None  # filled below (class attribute, not a field)
+
+    def __post_init__(self):
+        self.validate()
+
+    def validate(self):
+        """Check every parameter; raise ``ValueError`` naming key, value and what is allowed."""
+        for key, allowed in _CHOICES.items():
+            value = getattr(self, key)
+            if value not in allowed:
+                raise ValueError(f'{key}={value!r} is not allowed; expected one of '
+                                 f'{", ".join(allowed)}')
+
+        def is_num(v):
+            return isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v)
+
+        def check(key, ok, what):
+            value = getattr(self, key)
+            try:
+                good = ok(value)
+            except (TypeError, ValueError):
+                good = False
+            if not good:
+                raise ValueError(f'{key}={value!r} is not allowed; expected {what}')
+
+        check('n_joints', lambda v: isinstance(v, int) and not isinstance(v, bool) and v >= 1,
+              'an integer >= 1')
+        n = self.n_joints
+        # per-joint: a scalar is broadcast, a list must have n_joints numbers
+        for key in _PER_JOINT:
+            value = getattr(self, key)
+            if is_num(value):
+                setattr(self, key, [float(value)] * n)
+            check(key, lambda v: len(v) == n and all(is_num(x) for x in v),
+                  f'a number or a list of {n} finite numbers')
+            setattr(self, key, [float(x) for x in getattr(self, key)])
+        positive = lambda v: is_num(v) and v > 0  # noqa: E731
+        non_negative = lambda v: is_num(v) and v >= 0  # noqa: E731
+        check('Ts', positive, 'a number > 0 [s]')
+        check('activation_a', positive, 'a number > 0')
+        check('activation_b', positive, 'a number > 0')
+        check('clip_eps', lambda v: is_num(v) and 0 < v < 1, 'a number in (0, 1)')
+        check('Q', lambda v: all(x > 0 for x in v), 'Q > 0 per joint (positive definite)')
+        check('R', lambda v: all(x >= 0 for x in v), 'R >= 0 per joint')
+        check('rho', lambda v: all(x >= 0 for x in v), 'rho >= 0 per joint [1/s]')
+        check('torque_limit', lambda v: all(x > 0 for x in v), 'torque limits > 0 [N m]')
+        for key in ('pd_kp', 'pd_kd', 'pd_ki', 'ct_kp', 'ct_kd', 'dither_amplitude'):
+            check(key, lambda v: all(x >= 0 for x in v), 'numbers >= 0')
+        for key in ('clip_torque', 'startup', 'supervisor'):
+            check(key, lambda v: isinstance(v, bool), 'true or false')
+        for key in ('pd_integral_limit', 'startup_min_time', 'blend_time', 'supervisor_hold_time',
+                    'torque_rate_limit', 'dither_time'):
+            check(key, non_negative, 'a number >= 0')
+        for key in ('startup_error_threshold', 'error_window', 'supervisor_torque_ratio',
+                    'supervisor_error_threshold', 'supervisor_position_error'):
+            check(key, positive, 'a number > 0')
+        check('supervisor_samples', lambda v: isinstance(v, int) and not isinstance(v, bool)
+              and v >= 1, 'an integer >= 1')
+        check('b_min_singular_ratio', lambda v: is_num(v) and 0 <= v < 1, 'a number in [0, 1)')
+        check('dither_seed', lambda v: isinstance(v, int) and not isinstance(v, bool),
+              'an integer')
+        if any(abs(q) >= self.activation_b for q in self.q0) \
+                and self.position_observation == 'ginv':
+            raise ValueError(f'q0={self.q0!r} is not allowed with position_observation=ginv; '
+                             f'expected |q0| < activation_b={self.activation_b}')
+
+    @classmethod
+    def from_dict(cls, d, preset=None):
+        """Build and validate from a mapping; unknown keys are errors.
+
+        Parameters
+        ----------
+        d : dict or None
+            Parameters; the key ``preset`` (``default`` or ``thesis``) selects
+            the base values the others override.
+        preset : str, optional
+            Same as ``d['preset']``.
+
+        Returns
+        -------
+        ControllerConfig
+        """
+        d = dict(d or {})
+        preset = d.pop('preset', preset) or 'default'
+        if preset not in PRESETS:
+            raise ValueError(f'preset={preset!r} is not allowed; expected one of '
+                             f'{", ".join(PRESETS)}')
+        names = [f.name for f in dataclasses.fields(cls)]
+        for key in d:
+            if key not in names:
+                raise ValueError(f'{key}={d[key]!r} is not allowed: unknown parameter; '
+                                 f'expected one of preset, {", ".join(names)}')
+        values = dict(PRESETS[preset])
+        values.update(d)
+        for f in dataclasses.fields(cls):  # YAML ints where floats belong
+            v = values.get(f.name)
+            if f.type is float and isinstance(v, int) and not isinstance(v, bool):
+                values[f.name] = float(v)
+        return cls(**values)
+
+    def to_dict(self):
+        """Plain dict of all parameters."""
+        return dataclasses.asdict(self)
+
+
+#: Named parameter sets.  ``thesis``: the pure law of eq. 7.4 (as derived),
+#: with the thesis's own readings; every extension off.
+PRESETS = {
+    'default': {},
+    'thesis': {
+        'startup': False, 'supervisor': False, 'clip_torque': False,
+        'torque_rate_limit': 0.0, 'b_min_singular_ratio': 0.0,
+        'dither_amplitude': 0.0, 'reference_prediction': 'euler',
+        'position_observation': 'ginv',
+    },
+}
+
+
+class LoqController:
+    """The controller core: reference, position integrator, law, safe law, supervisor.
+
+    Parameters
+    ----------
+    config : ControllerConfig
+    reference : callable
+        ``reference(t) -> (q_d, qd_d)``, shapes (P,), e.g.
+        :class:`loq_controller.references.Reference`.
+    model : object, optional
+        The simulator's model object; required for ``computed_torque``.
+
+    Attributes
+    ----------
+    position : numpy.ndarray, shape (P,)
+        The controller's integrated position Y(k) [rad].
+    last : dict
+        Diagnostics of the last :meth:`compute`: ``u_loq``, ``u_safe``,
+        ``alpha``, ``phase``, ``q_d``, ``qd_d``, ``rate_limited``, ...
+    """
+
+    def __init__(self, config, reference, model=None):
+        self.cfg = config
+        self.reference = reference
+        self.model = model
+        cfg = config
+        if cfg.mode == 'computed_torque' and model is None:
+            raise ValueError('mode=computed_torque needs the simulator model object '
+                             '(model=sim.model)')
+        self.activation = Activation(cfg.activation_a, cfg.activation_b, cfg.clip_eps)
+        self.integrator = PositionIntegrator(cfg.q0, cfg.Ts)
+        self.pd = PDController(cfg.pd_kp, cfg.pd_kd, cfg.pd_ki, cfg.Ts, cfg.pd_integral_limit)
+        self.ct = (ComputedTorqueController(model, cfg.ct_kp, cfg.ct_kd)
+                   if model is not None else None)
+        self.supervisor = Supervisor(cfg)
+        self._rng = np.random.default_rng(cfg.dither_seed)
+        self.set_weights(Q=cfg.Q, R=cfg.R, rho=cfg.rho)
+        self._u_prev = np.zeros(cfg.n_joints)
+        self._k_expected = 0
+        self.nonfinite_count = 0
+        self.missing_snapshot_count = 0
+        self.last = {}
+
+    # -- run-time parameters -------------------------------------------------
+    def set_weights(self, Q=None, R=None, rho=None):
+        """Change the LOQ weights Q, R, rho (diagonals, (P,) or scalar) at run time.
+
+        Raises ``ValueError`` (naming the parameter) for invalid values and
+        changes nothing in that case.
+        """
+        changes = {k: v for k, v in (('Q', Q), ('R', R), ('rho', rho)) if v is not None}
+        trial = dataclasses.replace(self.cfg, **changes)  # validates
+        for key in _RUNTIME:
+            setattr(self.cfg, key, getattr(trial, key))
+        self.Q = np.diag(self.cfg.Q)
+        self.R = np.diag(self.cfg.R)
+        self.rho = np.asarray(self.cfg.rho)
+
+    @property
+    def position(self):
+        return self.integrator.position
+
+    # -- one sample ------------------------------------------------------------
+    def compute(self, k, ydot_k, snapshot):
+        """Torque U(k) for sample k.
+
+        Parameters
+        ----------
+        k : int
+            Sample index; must be called for k = 0, 1, 2, ... in order.
+        ydot_k : array_like, shape (P,)
+            Measured joint velocity at k [rad/s].
+        snapshot : mapping or None
+            The identifier's update of sample k: ``A`` (P, P), ``B`` (M, P),
+            ``C`` (P, P), ``E_o`` (P,) or (P, 1); a
+            :class:`sernn_ident.weight_snapshot.WeightSnapshot` works.  ``None``
+            (no weights yet): the safe law.
+
+        Returns
+        -------
+        numpy.ndarray, shape (M,)
+            Joint torque command [N m], finite.
+        """
+        cfg = self.cfg
+        if k != self._k_expected:
+            raise ValueError(f'compute() for k={k}, expected k={self._k_expected} '
+                             '(one call per sample, in order)')
+        self._k_expected += 1
+        ydot = np.asarray(ydot_k, dtype=float).reshape(-1)
+        t = k * cfg.Ts
+        # Y(k) by the trapezoidal rule (2.48); Y(k+1) by (7.5)
+        Y = self.integrator.update(ydot)
+        Y_next = self.integrator.predict()
+        q_d, qd_d = self.reference(t)
+        q_d_next, qd_d_next = self.reference(t + cfg.Ts)
+        if cfg.reference_prediction == 'euler':
+            # Y_d(k+1) = Y_d(k) + ydot_d(k) Ts   (thesis, under eq. 7.1)
+            q_d_next = q_d + qd_d * cfg.Ts
+        u_safe = self.pd.compute(q_d, qd_d, Y, ydot)
+        info = {'k': k, 'q_d': q_d, 'qd_d': qd_d, 'Y': Y.copy(), 'u_safe': u_safe}
+
+        if cfg.mode == 'pd':
+            u = u_safe
+            info.update(phase='pd', alpha=0.0)
+        elif cfg.mode == 'computed_torque':
+            # qdd_d(k) ~= (qd_d(k+1) - qd_d(k)) / Ts
+            qdd_d = (qd_d_next - qd_d) / cfg.Ts
+            u = self.ct.compute(q_d, qd_d, qdd_d, Y, ydot)
+            info.update(phase='computed_torque', alpha=0.0)
+        else:
+            u_loq, E_o = self._loq(ydot, snapshot, qd_d_next, Y_next, q_d_next)
+            info['u_loq'] = u_loq
+            alpha = self.supervisor.step(t, E_o, u_loq, Y - q_d)
+            info.update(phase=self.supervisor.phase, alpha=alpha)
+            if not cfg.startup and not cfg.supervisor:
+                alpha = 1.0
+            if alpha <= 0.0 or not np.all(np.isfinite(u_loq)):
+                u = u_safe if (cfg.startup or cfg.supervisor) else np.zeros_like(u_safe)
+            else:
+                # blended hand-over: u = (1 - alpha) u_safe + alpha U*
+                u = (1.0 - alpha) * u_safe + alpha * u_loq
+            if cfg.dither_amplitude and any(cfg.dither_amplitude) and \
+                    (cfg.dither_time == 0.0 or t < cfg.dither_time):
+                # persistently exciting dither, N(0, sigma_d^2) per joint
+                u = u + self._rng.standard_normal(cfg.n_joints) * np.asarray(
+                    cfg.dither_amplitude)
+        u = self._finish(u)
+        info['u'] = u
+        self.last = info
+        return u
+
+    def _loq(self, ydot, snapshot, qd_d_next, Y_next, q_d_next):
+        """U*(k) of eq. 7.4 (corrected); NaN vector if no snapshot."""
+        cfg = self.cfg
+        n = cfg.n_joints
+        if snapshot is None:
+            self.missing_snapshot_count += 1
+            return np.full(n, np.nan), np.full(n, np.inf)
+        A = np.asarray(snapshot['A'], dtype=float)
+        B = np.asarray(snapshot['B'], dtype=float)
+        C = np.asarray(snapshot['C'], dtype=float)
+        E_o = np.asarray(snapshot['E_o'], dtype=float).reshape(-1)
+        if cfg.b_min_singular_ratio > 0.0:
+            # B <- U diag(max(s, ratio s_max)) V^T   (projection away from singular)
+            U_, s, Vt = np.linalg.svd(B)
+            s = np.maximum(s, cfg.b_min_singular_ratio * s[0])
+            B = (U_ * s) @ Vt
+        act = self.activation
+        # v_d(k+1) = ginv(ydot_d(k+1))
+        v_d_next = act.ginv(qd_d_next)
+        if cfg.position_observation == 'ginv':
+            # p = ginv(Y(k+1)), p_d = ginv(Y_d(k+1))                      (7.1)
+            p_next, p_d_next = act.ginv(Y_next), act.ginv(q_d_next)
+        else:
+            p_next, p_d_next = Y_next, q_d_next
+        r = loq_target(A, C, E_o, ydot, v_d_next, p_next, p_d_next, self.rho)
+        with np.errstate(all='ignore'):
+            u_loq = loq_control(B, self.Q, self.R, r)
+        return u_loq, E_o
+
+    def _finish(self, u):
+        """Non-finite guard, torque-rate limit, actuator clip."""
+        cfg = self.cfg
+        if not np.all(np.isfinite(u)):
+            self.nonfinite_count += 1
+            u = np.where(np.isfinite(u), u, 0.0)
+        if cfg.torque_rate_limit > 0.0 and self._k_expected > 1:
+            # |U(k) - U(k-1)| <= rate_limit Ts
+            step = cfg.torque_rate_limit * cfg.Ts
+            u = np.clip(u, self._u_prev - step, self._u_prev + step)
+        if cfg.clip_torque:
+            lim = np.asarray(cfg.torque_limit)
+            u = np.clip(u, -lim, lim)
+        self._u_prev = u.copy()
+        return u
+
+    @property
+    def phase(self):
+        """Current phase (``startup``, ``blend``, ``loq``, ``fallback``; mode name otherwise)."""
+        return self.supervisor.phase if self.cfg.mode == 'loq' else self.cfg.mode
+
+    @property
+    def in_loq(self):
+        return self.cfg.mode == 'loq' and self.supervisor.phase == LOQ

@@ -1,0 +1,202 @@
+"""The in-process closed loop: simulator, identifier and controller in one Python loop.
+
+No middleware.  The three cores are stepped in exactly the order of the three
+lockstep nodes (SPEC.md "Timing"), so the numbers of a sweep speak for them::
+
+    for k = 0, 1, ..., K-1:
+        y(k), u(k-1) = sim.measured_velocity, sim.applied_effort   # /joint_states k
+        if k > 0: identifier.predict(u(k-1))                       # yhat(k)
+        identifier.update(y(k))                                    # E_o(k), weights
+        (undo the update if it diverged: last good state, as the node does)
+        snapshot(k) = A, B, C, E_o(k)                              # /sernn/weights k
+        u(k) = controller.compute(k, y(k), snapshot(k))            # /effort_controller/commands
+        sim.step(u(k))                                             # -> sample k+1
+
+The identifier is built as the ``sernn_ident`` node builds it (initial
+weights ``scale * N(0, 1)`` from the seed; divergence guard).
+
+Usage::
+
+    from sernn_experiment.closed_loop import run_scenario
+    result = run_scenario('thesis_7_4_2', seed=3)
+    result.metrics['rms_true_position'], result.log['u']
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .metrics import compute_metrics
+from .scenario import Scenario, load_scenario
+
+PHASE_CODES = {'startup': 0, 'blend': 1, 'loq': 2, 'fallback': 3, 'pd': 4,
+               'computed_torque': 5}
+
+
+def build_identifier(scenario):
+    """The single-layer SERNN of the scenario, initialised as the node does.
+
+    Returns
+    -------
+    sernn_ident.network.SingleLayerSERNN
+    """
+    from sernn_ident.config import load_preset
+    from sernn_ident.network import SingleLayerSERNN
+
+    ident = scenario.identifier
+    cfg = load_preset(ident['preset']).replace(**ident['overrides'])
+    n = len(scenario.controller['q0'])
+    init = ident['initial_weights']
+    if init == 'random':
+        # the sernn_ident node's rule: scale * N(0, 1), A, B, C in that order
+        rng = np.random.default_rng(scenario.seed)
+        scale = ident['initial_weights_scale']
+        init = {name: scale * rng.standard_normal((n, n)) for name in ('A', 'B', 'C')}
+    elif init == 'zero':
+        init = {name: np.zeros((n, n)) for name in ('A', 'B', 'C')}
+    elif init == 'IV':
+        init = np.random.default_rng(scenario.seed)
+    return SingleLayerSERNN(n_outputs=n, n_inputs=n, config=cfg, initial_weights=init)
+
+
+def build_controller(scenario, model):
+    """``LoqController`` of the scenario (``model``: the simulator's, for the oracle)."""
+    from loq_controller.controller import ControllerConfig, LoqController
+    from loq_controller.references import Reference
+
+    cfg = ControllerConfig.from_dict(scenario.controller)
+    reference = Reference.from_dict(scenario.reference, cfg.q0)
+    return LoqController(cfg, reference, model=model if cfg.mode == 'computed_torque' else None)
+
+
+def build_simulator(scenario):
+    """``ArmSimulator`` of the scenario."""
+    from puma_sim.simulator import ArmSimulator, SimulatorConfig
+
+    params = dict(scenario.sim, duration=scenario.duration)
+    return ArmSimulator(SimulatorConfig.from_dict(params))
+
+
+@dataclass
+class RunResult:
+    """What one run gives back.
+
+    Attributes
+    ----------
+    scenario : Scenario
+    log : dict of numpy.ndarray
+        Per sample k (K rows): ``t``, true ``q``, ``qd``; measured ``ydot``;
+        the controller's ``Y``; ``q_d``, ``qd_d``; command ``u``; ``applied``
+        (after the simulator's saturation); ``alpha``, ``phase`` (codes of
+        :data:`PHASE_CODES`); ``E_o``; ``gamma`` (forgetting factors);
+        ``trace`` (covariance traces).
+    metrics : dict
+    identifier_recoveries : int
+        Updates undone by the divergence guard.
+    fallbacks : int
+        Supervisor fallbacks of the controller.
+    """
+
+    scenario: Scenario
+    log: dict
+    metrics: dict
+    identifier_recoveries: int
+    fallbacks: int
+
+
+def _diverged(net, weight_limit, trace_limit):
+    """The sernn_ident node's divergence test on a network."""
+    values = np.concatenate([w.ravel() for w in net.weights.values()])
+    traces = np.concatenate([np.ravel(t) for t in net.covariance_trace.values()])
+    return (not np.all(np.isfinite(values)) or not np.all(np.isfinite(traces))
+            or np.max(np.abs(values)) > weight_limit or np.max(traces) > trace_limit)
+
+
+def run(scenario, progress=None):
+    """Run one scenario in process.
+
+    Parameters
+    ----------
+    scenario : Scenario or str
+        A scenario, or a name / path for :func:`load_scenario`.
+    progress : callable, optional
+        ``progress(k, K)`` called every 100 samples.
+
+    Returns
+    -------
+    RunResult
+    """
+    if not isinstance(scenario, Scenario):
+        scenario = load_scenario(scenario)
+    sim = build_simulator(scenario)
+    net = build_identifier(scenario)
+    ctrl = build_controller(scenario, sim.model)
+    ident = scenario.identifier
+    use_y_des = ident['y_des'] == 'reference' and net.cfg.vff_signal == 'averaged'
+    K = int(round(scenario.duration / sim.Ts))
+    P = sim.n
+    log = {name: np.full((K, P), np.nan) for name in
+           ('q', 'qd', 'ydot', 'Y', 'q_d', 'qd_d', 'u', 'applied', 'E_o', 'gamma', 'trace')}
+    log['t'] = np.arange(K) * sim.Ts
+    log['alpha'] = np.zeros(K)
+    log['phase'] = np.zeros(K, dtype=int)
+    recoveries = 0
+    last_good = None
+    for k in range(K):
+        # /joint_states k: y(k) and the torque applied over the last step u(k-1)
+        y = sim.measured_velocity
+        u_prev = sim.applied_effort
+        log['q'][k], log['qd'][k], log['ydot'][k] = sim.q, sim.qd, y
+        if k > 0:
+            # yhat(k) = g(A^T y(k-1) + B^T u(k-1) + C^T E_o(k-1))
+            net.predict(u_prev)
+        if use_y_des:
+            net.update(y, y_des=ctrl.reference(k * sim.Ts)[1])
+        else:
+            net.update(y)
+        if _diverged(net, ident['weight_limit'], ident['covariance_trace_limit']):
+            recoveries += 1
+            net.load_state_dict(last_good)
+        else:
+            last_good = net.state_dict()
+        weights = net.weights
+        snapshot = {'A': weights['A'], 'B': weights['B'], 'C': weights['C'],
+                    'E_o': net.prediction_error.copy()}
+        u = ctrl.compute(k, y, snapshot)
+        info = ctrl.last
+        log['Y'][k], log['q_d'][k], log['qd_d'][k] = info['Y'], info['q_d'], info['qd_d']
+        log['u'][k] = u
+        log['alpha'][k] = info.get('alpha', 0.0)
+        log['phase'][k] = PHASE_CODES.get(info.get('phase'), -1)
+        log['E_o'][k] = snapshot['E_o']
+        log['gamma'][k] = net.forgetting['output']
+        log['trace'][k] = net.covariance_trace['output']
+        sim.step(u)
+        log['applied'][k] = sim.applied_effort
+        if progress is not None and k % 100 == 0:
+            progress(k, K)
+        if not np.all(np.isfinite(sim.q)) or np.max(np.abs(sim.q)) > 1e3:
+            break                            # the arm itself blew up: stop the run
+    pickup = scenario.sim.get('payload_pickup_time', 3.0) \
+        if scenario.sim.get('payload_mass', 0.0) > 0 else None
+    metrics = compute_metrics(log, sim.Ts, sim.config.effort_limit, pickup_time=pickup)
+    metrics['identifier_recoveries'] = recoveries
+    metrics['fallbacks'] = ctrl.supervisor.fallback_count if ctrl.cfg.mode == 'loq' else 0
+    metrics['sim_saturation_count'] = sim.saturation_count
+    return RunResult(scenario, log, metrics, recoveries, metrics['fallbacks'])
+
+
+def run_scenario(name_or_scenario, seed=None, controller=None, reference=None, duration=None,
+                 sim=None, identifier=None, progress=None):
+    """Load (or take) a scenario, apply changes, run it; returns :class:`RunResult`.
+
+    ``controller``/``sim``/``identifier`` are merged into the scenario's
+    sections, ``reference`` replaces its reference (see
+    :meth:`Scenario.with_changes`).
+    """
+    sc = name_or_scenario if isinstance(name_or_scenario, Scenario) \
+        else load_scenario(name_or_scenario)
+    if any(v is not None for v in (seed, controller, reference, duration, sim, identifier)):
+        sc = sc.with_changes(seed=seed, controller=controller, reference=reference,
+                             duration=duration, sim=sim, identifier=identifier)
+    return run(sc, progress=progress)

@@ -1,0 +1,71 @@
+"""Reference trajectories: continuity, velocity = d/dt position, peak speeds, validation."""
+
+import numpy as np
+import pytest
+
+from loq_controller.references import Reference
+
+SPECS = {
+    'sinusoid': {'profile': 'sinusoid', 'amplitude': 0.4, 'frequency': 0.8, 'phase': 0.3,
+                 'onset': 0.3},
+    'raised_cosine': {'profile': 'raised_cosine', 'amplitude': 0.3, 'frequency': 0.5},
+    'sum_of_sines': {'profile': 'sum_of_sines', 'onset': 0.5,
+                     'components': [[0.3, 0.5, 0.0], [0.1, 1.3, 1.0]]},
+    'min_jerk': {'profile': 'min_jerk', 'points': [[0.5, 0.0], [1.5, 0.8], [3.0, 0.8],
+                                                    [4.5, -0.2]]},
+    'smoothed_steps': {'profile': 'smoothed_steps', 'levels': [[1.0, 0.5], [3.0, -0.3]],
+                       'transition': 0.6},
+    'hold': {'profile': 'hold'},
+}
+
+
+@pytest.mark.parametrize('name', sorted(SPECS))
+def test_profile_velocity_is_derivative_and_continuous(name):
+    ref = Reference.from_dict({'joints': [SPECS[name]]}, [0.2])
+    t = np.arange(0.0, 6.0, 1e-3)
+    q, qd = ref.sample(t)
+    # central difference of q equals qd
+    dq = (q[2:, 0] - q[:-2, 0]) / 2e-3
+    np.testing.assert_allclose(dq, qd[1:-1, 0], atol=2e-3)
+    # continuity: no jumps in q or qd bigger than max slope * dt
+    assert np.max(np.abs(np.diff(q[:, 0]))) < 3e-3
+    assert np.max(np.abs(np.diff(qd[:, 0]))) < 1e-1    # |qdd| < 100 rad/s^2
+    assert q[0, 0] == pytest.approx(0.2)            # starts at q0
+
+
+def test_onset_starts_at_rest():
+    ref = Reference.from_dict({'joints': [SPECS['sinusoid']]}, [0.0])
+    q, qd = ref(0.0)
+    assert q[0] == 0.0 and qd[0] == 0.0
+
+
+def test_peak_speed_of_a_sinusoid():
+    ref = Reference.from_dict({'joints': [{'profile': 'sinusoid', 'amplitude': 0.4,
+                                           'frequency': 0.8}]}, [0.0])
+    assert ref.peak_speed(3.0)[0] == pytest.approx(0.4 * 2 * np.pi * 0.8, rel=1e-3)
+
+
+def test_scenario_references_are_within_2_rad_per_s():
+    from pathlib import Path
+
+    import yaml
+    root = Path(__file__).resolve().parents[1] / 'config' / 'scenarios'
+    files = sorted(root.glob('*.yaml'))
+    assert files, 'no scenarios'
+    for path in files:
+        sc = yaml.safe_load(path.read_text())
+        ref = Reference.from_dict(sc['reference'], [0.0] * len(sc['reference']['joints']))
+        peak = ref.peak_speed(float(sc.get('duration', 20.0)), dt=0.005)
+        assert np.all(peak <= 2.05), (path.name, peak)
+        assert np.max(peak) >= 0.5, (path.name, peak)
+
+
+@pytest.mark.parametrize('bad, key', [
+    ({'profile': 'zigzag'}, 'profile'),
+    ({'profile': 'sinusoid', 'frequency': -1.0}, 'frequency'),
+    ({'profile': 'min_jerk', 'points': [[1.0, 0.0], [0.5, 1.0]]}, 'points'),
+    ({'profile': 'sinusoid', 'speed': 1.0}, 'keys'),
+])
+def test_invalid_profiles_name_the_key(bad, key):
+    with pytest.raises(ValueError, match=key):
+        Reference.from_dict({'joints': [bad]}, [0.0])
