@@ -1,0 +1,192 @@
+"""puma_sim over topics: the node as a real process, driven by a test node.
+
+* lockstep, noise off: received /joint_states velocities equal the core
+  ArmSimulator's bit for bit, stamps are k Ts, the node exits 0 after
+  ``duration``;
+* lockstep, noise on, fixed seed: two runs are identical (and equal the core);
+* malformed commands are rejected, counted in /diagnostics, and the arm keeps
+  the last valid command;
+* realtime: a controller that goes silent leads to the safe stop (brakes);
+* a bad parameter ends the node with status 2 naming it; run-time changes
+  are allowed for the noise variance and refused for the rest.
+"""
+
+import threading
+
+import numpy as np
+import pytest
+from diagnostic_msgs.msg import DiagnosticArray
+from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+from rcl_interfaces.srv import SetParameters
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+
+from puma_sim.simulator import ArmSimulator, SimulatorConfig
+from ros_harness import wait_for
+
+STARTUP = 30.0          # discovery and process start on a loaded machine [s]
+
+
+class LockstepController:
+    """Answers each /joint_states message with the next torque of a sequence.
+
+    ``replies[k]`` is the Float64MultiArray data sent in response to state k
+    (a list, possibly malformed).
+    """
+
+    def __init__(self, test_node, replies):
+        self.replies = list(replies)
+        self.states = []
+        self._lock = threading.Lock()
+        self.publisher = test_node.publisher('/effort_controller/commands', Float64MultiArray)
+        test_node.node.create_subscription(JointState, '/joint_states', self._on_state, 1000)
+
+    def _on_state(self, msg):
+        with self._lock:
+            k = len(self.states)
+            self.states.append(msg)
+        if k < len(self.replies):
+            self.publisher.publish(Float64MultiArray(data=self.replies[k]))
+
+    def received(self):
+        with self._lock:
+            return list(self.states)
+
+
+def torque_sequence(samples):
+    k = np.arange(samples)[:, None]
+    return np.hstack([5.0 * np.sin(0.1 * k), 60.0 + 30.0 * np.cos(0.07 * k),
+                      3.0 * np.sin(0.2 * k + 1.0)])
+
+
+def run_lockstep(launch, test_node, params, replies):
+    """Start puma_sim with ``params``, drive it with ``replies``; return states, diagnostics."""
+    controller = LockstepController(test_node, replies)
+    diagnostics = test_node.collect('/diagnostics', DiagnosticArray)
+    process = launch('puma_sim', 'puma_sim', params=params)
+    final = int(round(params['duration'] / 0.01))
+    wait_for(lambda: len(controller.received()) >= final + 1 or not process.running(),
+             STARTUP + 30, what=f'{final + 1} states')
+    assert process.wait(timeout=20) == 0, process.output()
+    wait_for(lambda: any(_diag(m)['state'] == 'finished' for m in diagnostics.messages),
+             10, what='final diagnostics')
+    return controller.received(), [_diag(m) for m in diagnostics.messages]
+
+
+def _diag(msg):
+    return {kv.key: kv.value for kv in msg.status[0].values}
+
+
+def core_velocities(params, torques):
+    """What the core simulator measures for the same configuration and commands."""
+    sim = ArmSimulator(SimulatorConfig.from_dict(params))
+    out = [sim.measured_velocity]
+    for tau in torques:
+        sim.step(tau)
+        out.append(sim.measured_velocity)
+    return np.array(out)
+
+
+BASE = dict(duration=0.5, velocity_noise_variance=0.0, min_state_subscribers=1,
+            startup_timeout=0.0)
+
+
+def test_lockstep_velocities_equal_core_bit_for_bit(launch, test_node):
+    params = dict(BASE)
+    torques = torque_sequence(50)
+    states, diags = run_lockstep(launch, test_node, params, torques.tolist())
+    assert len(states) == 51
+    received = np.array([s.velocity for s in states])
+    expected = core_velocities(params, torques)
+    assert np.array_equal(received, expected)
+    for k, state in enumerate(states):
+        assert state.header.stamp.sec * 1_000_000_000 + state.header.stamp.nanosec == k * 10 ** 7
+        assert list(state.name) == ['joint_1', 'joint_2', 'joint_3']
+        assert len(state.position) == 0
+    # effort = torque applied over the previous step (within limits here)
+    np.testing.assert_array_equal(np.array([s.effort for s in states[1:]]), torques)
+    assert diags[-1]['rejected_commands'] == '0'
+
+
+def test_lockstep_noisy_runs_with_fixed_seed_are_identical(launch, test_node):
+    params = dict(BASE, velocity_noise_variance=0.01, noise_seed=42)
+    torques = torque_sequence(50)
+    first, _ = run_lockstep(launch, test_node, params, torques.tolist())
+    second, _ = run_lockstep(launch, test_node, params, torques.tolist())
+    a = np.array([s.velocity for s in first])
+    b = np.array([s.velocity for s in second])
+    assert np.array_equal(a, b)
+    assert np.array_equal(a, core_velocities(params, torques))
+    assert np.std(a - core_velocities(dict(params, velocity_noise_variance=0.0), torques)) > 0.05
+
+
+def test_malformed_commands_rejected_counted_and_last_valid_held(launch, test_node):
+    params = dict(BASE, duration=0.2)
+    torques = torque_sequence(20)
+    replies = torques.tolist()
+    held = torques.copy()
+    bad = {3: [1.0, 2.0], 7: [np.nan, 0.0, 0.0], 8: [0.0, np.inf, 0.0], 12: []}
+    for k, reply in bad.items():
+        replies[k] = reply
+        held[k] = held[k - 1]           # the sim holds the last valid command
+    states, diags = run_lockstep(launch, test_node, params, replies)
+    received = np.array([s.velocity for s in states])
+    assert np.array_equal(received, core_velocities(params, held))
+    assert diags[-1]['rejected_commands'] == str(len(bad))
+    np.testing.assert_array_equal(states[8].effort, torques[6])     # held over k = 7
+
+
+def test_realtime_silent_controller_leads_to_safe_stop(launch, test_node):
+    params = dict(mode='realtime', velocity_noise_variance=0.0, command_timeout=0.3,
+                  diagnostics_period=0.1, initial_position=[0.0, 0.5, 0.0])
+    truth = test_node.collect('/puma/ground_truth', JointState, depth=10000)
+    diagnostics = test_node.collect('/diagnostics', DiagnosticArray)
+    publisher = test_node.publisher('/effort_controller/commands', Float64MultiArray)
+    process = launch('puma_sim', 'puma_sim', params=params)
+    test_node.wait_for_subscribers('/effort_controller/commands', STARTUP)
+    sending = {'on': True, 'sent': 0}
+
+    def send():
+        if sending['on']:
+            publisher.publish(Float64MultiArray(data=[0.0, 0.0, 0.0]))   # zero torque: it falls
+            sending['sent'] += 1
+
+    timer = test_node.node.create_timer(0.01, send)
+    wait_for(lambda: any(np.abs(m.velocity).max() > 0.05 for m in truth.messages), 20,
+             what='the arm moving under commands')
+    sending['on'] = False
+    timer.cancel()
+    wait_for(lambda: any(_diag(m)['state'] == 'safe_stop' and int(_diag(m)['safe_stops']) >= 1
+                         for m in diagnostics.messages), 10, what='safe stop in diagnostics')
+    count = len(truth)
+    wait_for(lambda: len(truth) >= count + 5, 5, what='states after the stop')
+    latest = truth.messages[-1]
+    np.testing.assert_array_equal(latest.velocity, [0.0, 0.0, 0.0])    # brakes engaged
+    assert process.running()
+
+
+def test_bad_parameter_exits_non_zero_naming_it(launch):
+    process = launch('puma_sim', 'puma_sim', params={'substeps': 0})
+    assert process.wait(timeout=STARTUP) == 2
+    assert "'substeps'" in process.output()
+
+
+def _set(test_node, name, value):
+    client = test_node.node.create_client(SetParameters, '/puma_sim/set_parameters')
+    wait_for(lambda: client.wait_for_service(timeout_sec=0.1), STARTUP, what='set_parameters')
+    request = SetParameters.Request(parameters=[Parameter(
+        name=name, value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value))])
+    future = client.call_async(request)
+    wait_for(future.done, 10, what='set_parameters response')
+    return future.result().results[0]
+
+
+@pytest.mark.parametrize('name, value, allowed', [
+    ('velocity_noise_variance', 0.02, True),
+    ('velocity_noise_variance', -1.0, False),
+    ('sample_time', 0.02, False),
+])
+def test_runtime_parameter_changes(launch, test_node, name, value, allowed):
+    launch('puma_sim', 'puma_sim', params=dict(BASE, duration=0.0))
+    result = _set(test_node, name, value)
+    assert result.successful == allowed, result.reason
