@@ -233,3 +233,11 @@ def test_default_yaml_is_valid():
     params = yaml.safe_load(path.read_text())['puma_sim']['ros__parameters']
     cfg = SimulatorConfig.from_dict(params)
     assert cfg.mode == 'lockstep' and cfg.sample_time == 0.01
+
+
+def test_bench_prints_a_table_for_3_and_6_joints(capsys):
+    from puma_sim import bench
+    assert bench.main(['--steps', '20', '--repeats', '1']) == 0
+    out = capsys.readouterr().out
+    assert 'us/step' in out
+    assert out.count('puma3 ') == 3 and out.count('puma600') == 3

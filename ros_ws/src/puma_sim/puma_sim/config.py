@@ -125,7 +125,7 @@ def _fail(name, value, allowed):
     raise ValueError(f"parameter '{name}' = {value!r} is invalid: {allowed}")
 
 
-def _check(spec, value, n):
+def check_value(spec, value, n):
     """Validate and convert one value; returns the converted value."""
     name, kind = spec.name, spec.kind
     if kind == 'bool':
@@ -233,7 +233,7 @@ class SimulatorConfig:
         if unknown:
             raise ValueError(f'unknown parameter(s) {unknown}; known: {sorted(known)}')
         n = ARM_MODELS[arm_model]
-        values = {s.name: _check(s, params.get(s.name, s.default), n) for s in specs}
+        values = {s.name: check_value(s, params.get(s.name, s.default), n) for s in specs}
         pickup, release = values['payload_pickup_time'], values['payload_release_time']
         if release >= 0 and pickup >= 0 and release <= pickup:
             _fail('payload_release_time', release,

@@ -14,10 +14,14 @@ Topics (names remappable)
     true q(k), qd(k), and the same effort; for evaluation only.
 ``/clock`` (rosgraph_msgs/Clock, published)
     sim time k Ts, once per sample (other nodes run with ``use_sim_time``).
-``/diagnostics`` (diagnostic_msgs/DiagnosticArray, published every
-``diagnostics_period`` wall seconds and at the end)
+``/diagnostics`` (diagnostic_msgs/DiagnosticArray)
     one status ``puma_sim``: mode, state, sample, saturation counts, rejected,
-    unsolicited and held commands, safe stops, step rate, payload, seed.
+    unsolicited and held commands, safe stops, step rate (wall clock),
+    payload, seed.  realtime: every ``diagnostics_period`` wall seconds.
+    lockstep: every ``diagnostics_period`` of *sim* time (same count and
+    stamps in equal runs; only ``step_rate_hz`` differs), plus, on the wall
+    clock, while the sim makes no progress (startup wait; WARN "waiting for
+    command u(k)" when a command is missing); and once at the end.
 ``/effort_controller/commands`` (std_msgs/Float64MultiArray, subscribed)
     ros2_control forward-command convention: ``data`` = n joint torques
     [N m] in ``joint_names`` order, ``layout`` ignored.  A message with the
@@ -78,7 +82,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from .config import SimulatorConfig, _check, parameter_specs
+from .config import SimulatorConfig, check_value, parameter_specs
 from .simulator import ArmSimulator
 
 EXIT_OK, EXIT_CONFIG, EXIT_STARTUP = 0, 2, 3
@@ -133,8 +137,10 @@ class PumaSimNode(Node):
             Float64MultiArray, '/effort_controller/commands', self._on_command, RELIABLE)
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
-        self.diag_timer = self.create_timer(self.config.diagnostics_period,
-                                            self._publish_diagnostics)
+        self._diag_every = max(1, int(round(self.config.diagnostics_period
+                                            / self.config.sample_time)))
+        self._k_at_timer = -1
+        self.diag_timer = self.create_timer(self.config.diagnostics_period, self._diag_tick)
         if self.config.mode == 'lockstep':
             self.startup_timer = self.create_timer(0.02, self._lockstep_startup)
         else:
@@ -175,7 +181,7 @@ class PumaSimNode(Node):
                     successful=False,
                     reason=f"'{parameter.name}' cannot change at run time (only {allowed})")
             try:
-                _check(spec, parameter.value, self.sim.n)
+                check_value(spec, parameter.value, self.sim.n)
             except ValueError as error:
                 return SetParametersResult(successful=False, reason=str(error))
         return SetParametersResult(successful=True)
@@ -268,6 +274,8 @@ class PumaSimNode(Node):
 
     def _after_step(self):
         self._publish_state()
+        if self.config.mode == 'lockstep' and self.sim.k % self._diag_every == 0:
+            self._publish_diagnostics()
         if self.sim.finished:
             self._state = 'finished'
             self.get_logger().info(f'final sample k = {self.sim.k} reached')
@@ -308,7 +316,16 @@ class PumaSimNode(Node):
         self.truth_pub.publish(truth)
         self.state_pub.publish(measured)
 
-    def _publish_diagnostics(self):
+    def _diag_tick(self):
+        # realtime: every period; lockstep: only while the sim makes no progress
+        # (startup wait, a missing command), the rest is published every
+        # diagnostics_period of sim time, so that equal runs give equal messages
+        stalled = self.sim.k == self._k_at_timer
+        self._k_at_timer = self.sim.k
+        if self.config.mode == 'realtime' or stalled or not self._started:
+            self._publish_diagnostics(stalled=stalled and self._started)
+
+    def _publish_diagnostics(self, stalled=False):
         now = time.monotonic()
         mark_time, mark_k = self._rate_mark
         if now > mark_time:
@@ -316,11 +333,11 @@ class PumaSimNode(Node):
         self._rate_mark = (now, self.sim.k)
         sim = self.sim
         status = DiagnosticStatus()
-        warn = self._state in ('safe_stop',) or (self._state == 'waiting' and self._started)
+        warn = self._state == 'safe_stop' or stalled
         status.level = DiagnosticStatus.WARN if warn else DiagnosticStatus.OK
         status.name = 'puma_sim'
         status.hardware_id = 'puma_sim'
-        status.message = self._state
+        status.message = f'waiting for command u({sim.k})' if stalled else self._state
         values = {
             'mode': self.config.mode,
             'state': self._state,
