@@ -7,7 +7,7 @@ puma_sim:
     joint_names: [joint_1, joint_2, joint_3]
     sample_time: 0.01               # Ts [s], section 2.8.1
     integrator: rk4                 # rk4 (default) | euler (thesis eq. 2.45-2.46)
-    substeps: 4                     # integrator steps per sample
+    substeps: 0                     # steps per sample; 0 = rk4: 4, euler: 1 (the thesis)
     duration: 0.0                   # [s], 0 = run until stopped
     initial_position: [0.0, 0.0, 0.0]   # q(0) [rad]
     initial_velocity: [0.0, 0.0, 0.0]   # qd(0) [rad/s]

@@ -165,8 +165,21 @@ def test_realtime_silent_controller_leads_to_safe_stop(launch, test_node):
     assert process.running()
 
 
+def test_starts_alone_with_the_default_params_file(launch, test_node):
+    """``puma_sim --ros-args --params-file config/puma_sim.yaml`` (+ a short duration)."""
+    from ros_harness import CONFIG_DIR
+    controller = LockstepController(test_node, [[0.0, 0.0, 0.0]] * 5)
+    process = launch('puma_sim', 'puma_sim', params_file=CONFIG_DIR / 'puma_sim.yaml',
+                     params={'duration': 0.05})
+    assert process.wait(timeout=STARTUP + 10) == 0, process.output()
+    states = controller.received()
+    assert len(states) == 6
+    # default noise variance 0.01: the measured velocity of the arm at rest is noise
+    assert 0.0 < np.abs(states[0].velocity).max() < 1.0
+
+
 def test_bad_parameter_exits_non_zero_naming_it(launch):
-    process = launch('puma_sim', 'puma_sim', params={'substeps': 0})
+    process = launch('puma_sim', 'puma_sim', params={'substeps': -1})
     assert process.wait(timeout=STARTUP) == 2
     assert "'substeps'" in process.output()
 

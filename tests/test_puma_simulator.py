@@ -200,7 +200,7 @@ def test_six_joint_simulator_runs():
 @pytest.mark.parametrize('params, pattern', [
     ({'sample_time': -0.01}, r"'sample_time' = -0.01 .*\[0.0001, 1.0\]"),
     ({'integrator': 'midpoint'}, r"'integrator' = 'midpoint' .*\['rk4', 'euler'\]"),
-    ({'substeps': 0}, r"'substeps' = 0"),
+    ({'substeps': -1}, r"'substeps' = -1"),
     ({'substeps': 2.5}, r"'substeps' = 2.5 .*integer"),
     ({'velocity_noise_variance': float('nan')}, r"'velocity_noise_variance' = nan"),
     ({'effort_limit': [1.0, 2.0]}, r"'effort_limit' .* 1 or 3 finite numbers"),
@@ -222,8 +222,10 @@ def test_config_defaults_and_broadcast():
     six = SimulatorConfig.from_dict({'arm_model': 'puma600'})
     assert len(six.joint_names) == 6 and six.effort_limit.shape == (6,)
     assert SimulatorConfig().substeps == 4
+    assert SimulatorConfig.from_dict({'integrator': 'euler'}).substeps == 1     # the thesis
+    assert SimulatorConfig.from_dict({'integrator': 'euler', 'substeps': 3}).substeps == 3
     with pytest.raises(ValueError):
-        SimulatorConfig(substeps=0)
+        SimulatorConfig(substeps=-1)
 
 
 def test_default_yaml_is_valid():

@@ -21,6 +21,8 @@ from .integrators import INTEGRATORS
 ARM_MODELS = {'puma3': 3, 'puma600': 6}
 MODES = ('lockstep', 'realtime')
 SAFE_STOPS = ('brake', 'zero_torque')
+#: substeps used when the parameter is 0
+DEFAULT_SUBSTEPS = {'rk4': 4, 'euler': 1}
 
 
 @dataclass(frozen=True)
@@ -55,7 +57,9 @@ def parameter_specs(arm_model='puma3'):
         S('integrator', 'string', 'rk4',
           "'rk4' = classical Runge-Kutta 4 with substeps (default, accurate); "
           "'euler' = the thesis's eq. 2.45-2.46", choices=INTEGRATORS),
-        S('substeps', 'int', 4, 'integrator steps per sample period', low=1, high=1000),
+        S('substeps', 'int', 0,
+          "integrator steps per sample period; 0 = the integrator's default "
+          "(rk4: 4; euler: 1, i.e. exactly eq. 2.45-2.46 on Ts)", low=0, high=1000),
         S('duration', 'double', 0.0,
           'simulated time [s] after which the node stops (0 = forever)', low=0.0, high=1e7),
         S('initial_position', 'double_array', [0.0], 'q(0) [rad], 1 or n values',
@@ -174,7 +178,7 @@ class SimulatorConfig:
     joint_names: list = None
     sample_time: float = 0.01
     integrator: str = 'rk4'
-    substeps: int = 4
+    substeps: int = 0
     duration: float = 0.0
     initial_position: np.ndarray = None
     initial_velocity: np.ndarray = None
@@ -234,6 +238,8 @@ class SimulatorConfig:
             raise ValueError(f'unknown parameter(s) {unknown}; known: {sorted(known)}')
         n = ARM_MODELS[arm_model]
         values = {s.name: check_value(s, params.get(s.name, s.default), n) for s in specs}
+        if values['substeps'] == 0:
+            values['substeps'] = DEFAULT_SUBSTEPS[values['integrator']]
         pickup, release = values['payload_pickup_time'], values['payload_release_time']
         if release >= 0 and pickup >= 0 and release <= pickup:
             _fail('payload_release_time', release,
