@@ -115,7 +115,7 @@ def reproduce(args):
     data = {p: benchmark_data(p) for p in PLANTS}
     summary = {'config': {m: cfgs[m].to_dict() for m in METHODS},
                'weight_sets': {}, 'cases': {}, 'random_seeds': {}, 'ablation': [],
-               'mrls_readings': [], 'thesis_claim_successes_of_20': THESIS_CLAIM}
+               'mrls_readings': [], 'vff_readings': [], 'thesis_claim_successes_of_20': THESIS_CLAIM}
     # 1. fixed cases --------------------------------------------------------------
     _progress('[1/4] plants 1-5 x weight sets I-IV (IV = seed 0), three methods')
     for m in METHODS:
@@ -171,13 +171,39 @@ def reproduce(args):
                     _progress(f'  {arch:>12} {est} {forg:>8} r={reset:>2}: success '
                               f'{row["success_rate"]:.2f}, identifiable '
                               f'{row["identifiable_rate"]:.2f}')
-    for err_reading in ('posterior', 'prior'):
-        for scale in (1.0, 0.3, 0.1, 0.0):
-            cfg = base.replace(mrls_error=err_reading, mrls_scale=scale)
-            row = _sweep(cfg, abl_seeds, data)
-            row.update(mrls_error=err_reading, mrls_scale=scale)
-            summary['mrls_readings'].append(row)
-            _progress(f'  MRLS {err_reading:>9} scale {scale}: success {row["success_rate"]:.2f}')
+    for forg in ('variable', 'constant'):
+        for err_reading in ('posterior', 'prior'):
+            for scale, q_reset in ((1.0, 'none'), (1.0, 'zero'), (0.1, 'none'), (0.01, 'none'),
+                                   (0.0, 'none')):
+                if scale == 0.0 and err_reading == 'prior':
+                    continue            # scale 0 is SRLS whatever the reading
+                cfg = base.replace(mrls_error=err_reading, mrls_scale=scale, forgetting=forg,
+                                   mrls_q_reset=q_reset)
+                row = _sweep(cfg, abl_seeds, data)
+                row.update(forgetting=forg, mrls_error=err_reading, mrls_scale=scale,
+                           mrls_q_reset=q_reset)
+                summary['mrls_readings'].append(row)
+                _progress(f'  MRLS {forg:>8} {err_reading:>9} scale {scale:<4} Q reset '
+                          f'{q_reset:>4}: success {row["success_rate"]:.2f}')
+    for rule in ('figures', 'pseudocode', 'change'):
+        cfg = base.replace(estimator='srls', forgetting='variable', vff_rule=rule)
+        row = _sweep(cfg, abl_seeds, data)
+        row.update(vff_rule=rule)
+        summary['vff_readings'].append(row)
+        _progress(f'  SRLS + VFF rule {rule:>10}: success {row["success_rate"]:.2f}')
+    # PUMA identification of 5.4.6 (figs. 42-49) ---------------------------------------
+    try:
+        from sernn_ident.puma_identification import compare_forgetting, figures
+        runs, metrics = compare_forgetting(cfgs['proposed'])
+        summary['puma_5_4_6'] = metrics
+        if not args.no_figures:
+            figures(str(out / 'figures' / 'puma'), runs)
+        _progress('  PUMA 5.4.6: ' + '; '.join(
+            f'{k}: last-30% rms {np.round(v["rms_last_30pct"], 6).tolist()}'
+            for k, v in metrics.items()))
+    except ImportError as exc:
+        summary['puma_5_4_6'] = f'skipped: {exc}'
+        _progress(f'  PUMA 5.4.6 skipped ({exc})')
     # 4. write ------------------------------------------------------------------------
     _progress('[4/4] writing summary.json and report.md')
     summary['elapsed_s'] = time.time() - t_start
@@ -265,12 +291,29 @@ def _report(summary):
                      f'{row["identifiable_rate"]:.2f} | '
                      + ' '.join(f'{v:.2f}' for v in row['success_per_plant'].values()) + ' |')
     lines += ['', '## Readings of the MRLS term (proposed preset otherwise)', '',
-              '| mrls_error | mrls_scale | success | identifiable | per plant 1..5 |',
-              '|---|---|---|---|---|']
+              '| forgetting | mrls_error | mrls_scale | Q reset | success | identifiable | '
+              'per plant 1..5 |', '|---|---|---|---|---|---|---|']
     for row in summary['mrls_readings']:
-        lines.append(f'| {row["mrls_error"]} | {row["mrls_scale"]} | {row["success_rate"]:.2f} | '
+        lines.append(f'| {row["forgetting"]} | {row["mrls_error"]} | {row["mrls_scale"]} | '
+                     f'{row["mrls_q_reset"]} | {row["success_rate"]:.2f} | '
                      f'{row["identifiable_rate"]:.2f} | '
                      + ' '.join(f'{v:.2f}' for v in row['success_per_plant'].values()) + ' |')
+    lines += ['', '## Readings of the VFF rule (SRLS, proposed preset otherwise)', '',
+              '| vff_rule | success | identifiable | per plant 1..5 |', '|---|---|---|---|']
+    for row in summary['vff_readings']:
+        lines.append(f'| {row["vff_rule"]} | {row["success_rate"]:.2f} | '
+                     f'{row["identifiable_rate"]:.2f} | '
+                     + ' '.join(f'{v:.2f}' for v in row['success_per_plant'].values()) + ' |')
+    p = summary.get('puma_5_4_6')
+    if isinstance(p, dict):
+        lines += ['', '## PUMA joint-velocity identification (5.4.6, single layer, SRLS)', '',
+                  '| forgetting | rms per joint | first 100 rms | max err 100 after pickup | '
+                  'last 30 % rms |', '|---|---|---|---|---|']
+        for k, v in p.items():
+            lines.append(f'| {k} | ' + ' | '.join(
+                ' '.join(f'{x:.2g}' for x in v[f]) for f in (
+                    'rmse_per_joint', 'initial_rms_first_100', 'max_error_after_pickup',
+                    'rms_last_30pct')) + ' |')
     return '\n'.join(lines) + '\n'
 
 

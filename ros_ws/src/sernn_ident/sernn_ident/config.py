@@ -21,7 +21,8 @@ _CHOICES = {
     'estimator': ('srls', 'mrls'),
     'mrls_error': ('posterior', 'prior'),
     'forgetting': ('constant', 'variable'),
-    'vff_rule': ('figures', 'pseudocode'),
+    'vff_rule': ('figures', 'pseudocode', 'change'),
+    'mrls_q_reset': ('none', 'seed', 'zero'),
     'vff_signal': ('measured', 'averaged'),
 }
 
@@ -49,12 +50,17 @@ class IdentifierConfig:
         Error multiplying the MRLS term: ``posterior`` (eq. 5.19) or ``prior`` (eq. 5.26).
     mrls_scale : float
         *Extension*: scale on the MRLS term (1.0 = as printed).
+    mrls_q_reset : str
+        *Extension*: at the covariance resets also restart Q: ``none`` (thesis),
+        ``seed`` (Q = Q(r), kept with P_seed) or ``zero``.
     forgetting : str
         ``constant`` (EW-CFF) or ``variable`` (EW-VFF, eq. 5.31-5.32).
     cff : float
         Constant forgetting factor (thesis conventional: 0.98).
     vff_rule : str
-        ``figures`` (figs. 35-40, ``|x| >= 1``) or ``pseudocode`` (printed code).
+        ``figures`` (figs. 35-40, ``|x| >= 1``) or ``pseudocode`` (printed code);
+        *extension* ``change``: ``x = ratio - 1`` of the figures' ratio, so that a
+        constant output gives gamma = 1 (the behaviour the text of 5.4.6 describes).
     vff_signal : str
         ``measured`` (eq. 5.32) or ``averaged`` (eq. 7.6, needs y_nn, y_des, u).
     vff_c, vff_gamma_min, vff_eps : float
@@ -83,6 +89,7 @@ class IdentifierConfig:
     estimator: str = 'mrls'
     mrls_error: str = 'posterior'
     mrls_scale: float = 1.0
+    mrls_q_reset: str = 'none'
     forgetting: str = 'variable'
     cff: float = 0.98
     vff_rule: str = 'figures'

@@ -61,6 +61,7 @@ class LayerEstimator:
                              else config.gamma0)
         self.k = 0                       # number of updates done
         self.P_seed = None               # P(r), taken once
+        self.Q_seed = None               # Q(r) (extension mrls_q_reset: seed)
         self.reset_count = 0
         self.x_prev = None               # x(k-2) at the next update
         self.z_prev = None               # z(k-1)
@@ -70,7 +71,7 @@ class LayerEstimator:
         self.last_error = np.zeros(self.L)
 
     # -- state ---------------------------------------------------------------
-    _FIELDS = ('W', 'P', 'Q', 'gamma', 'k', 'P_seed', 'reset_count', 'x_prev', 'z_prev',
+    _FIELDS = ('W', 'P', 'Q', 'gamma', 'k', 'P_seed', 'Q_seed', 'reset_count', 'x_prev', 'z_prev',
                'e_prior_prev', 'signal_prev', 'avg_prev', 'last_error')
 
     def state_dict(self):
@@ -145,6 +146,11 @@ class LayerEstimator:
         if r > 0 and self.P_seed is not None and k % r == 0:
             P_prev = self.P_seed
             self.reset_count += 1
+            # extension (off in the thesis): restart Q with P
+            if cfg.mrls_q_reset == 'seed':
+                self.Q = self.Q_seed.copy()
+            elif cfg.mrls_q_reset == 'zero':
+                self.Q = np.zeros_like(self.Q)
 
         # eq. 5.5: P(k) = [P - P x x^T P / (gamma + x^T P x)] / gamma
         Px = np.matmul(P_prev, X[:, :, None])[:, :, 0]               # (L, n)
@@ -176,6 +182,7 @@ class LayerEstimator:
         self.P = P_new
         if r > 0 and k == r:
             self.P_seed = P_new.copy()              # P_seed = P(r), taken once
+            self.Q_seed = self.Q.copy()
 
         # forgetting factor gamma(k), used by the next update
         self.gamma = self._next_forgetting(signal, avg)

@@ -14,11 +14,12 @@ def cauchy_variable(y, y_prev, rule='figures'):
     ----------
     y, y_prev : numpy.ndarray, shape (L,)
         ``y_j(k)`` and ``y_j(k-1)``.
-    rule : {'figures', 'pseudocode'}
+    rule : {'figures', 'pseudocode', 'change'}
         ``figures``: same or opposite sign, the larger magnitude over the
         smaller, so ``|x| >= 1`` (figs. 35-39). ``pseudocode``: in the same-sign
         case the printed code compares *signed* values (``IF y(k) > y(k-1)``),
-        which for two negative values gives ``|x| <= 1``.
+        which for two negative values gives ``|x| <= 1``. ``change``
+        (*extension*): the figures' ratio minus one, 0 for a constant output.
 
     Returns
     -------
@@ -32,8 +33,9 @@ def cauchy_variable(y, y_prev, rule='figures'):
     if rule == 'pseudocode':
         # printed code, Case (I): IF y(k) > y(k-1) (signed); Case (II): magnitudes
         larger_now = np.where(prod > 0, y > yp, larger_now)
-    elif rule != 'figures':
-        raise ValueError(f'vff_rule={rule!r} is not allowed; expected figures or pseudocode')
+    elif rule not in ('figures', 'change'):
+        raise ValueError(f'vff_rule={rule!r} is not allowed; expected figures, pseudocode '
+                         'or change')
     num = np.where(larger_now, y, yp)
     den = np.where(larger_now, yp, y)
     with np.errstate(divide='ignore', invalid='ignore'):
@@ -41,7 +43,11 @@ def cauchy_variable(y, y_prev, rule='figures'):
     # Case (III) (fig. 40): (k) 1.5 y(k-1) if y(k) = 0; (l) 1.5 y(k) if y(k-1) = 0; (m) 1
     one_zero = np.where(y == 0, 1.5 * yp, 1.5 * y)
     both_zero = (y == 0) & (yp == 0)
-    return np.where(prod != 0, ratio, np.where(both_zero, 1.0, one_zero))
+    x = np.where(prod != 0, ratio, np.where(both_zero, 1.0, one_zero))
+    if rule == 'change':
+        # extension: deviation of the ratio from 1 (constant output -> gamma = 1)
+        x = np.where(prod != 0, x - 1.0, x)
+    return x
 
 
 def averaged_variable(s, s_prev, u, u_prev, eps=1e-6):
