@@ -29,5 +29,5 @@ puma_sim:
     command_timeout: 0.5            # realtime: [s] wall without a command -> safe stop
     safe_stop: brake                # brake (qd = 0, q held) | zero_torque
     min_state_subscribers: 1        # lockstep: wait for this many /joint_states subscribers
-    startup_timeout: 0.0            # lockstep: [s] wall, 0 = wait forever
-    diagnostics_period: 1.0         # [s] wall
+    startup_timeout: 20.0           # lockstep: [s] wall, then state 0 anyway; 0 = wait forever
+    diagnostics_period: 1.0         # [s] (realtime: wall, lockstep: sim time)

@@ -178,6 +178,15 @@ def test_starts_alone_with_the_default_params_file(launch, test_node):
     assert 0.0 < np.abs(states[0].velocity).max() < 1.0
 
 
+def test_lockstep_startup_timeout_publishes_state_0_without_controller(launch, test_node):
+    states = test_node.collect('/joint_states', JointState)
+    process = launch('puma_sim', 'puma_sim', params=dict(BASE, startup_timeout=1.0))
+    states.wait_for_count(1, timeout=STARTUP)
+    assert 'startup_timeout' in process.output()
+    with pytest.raises(TimeoutError):            # no command: lockstep waits at k = 0
+        states.wait_for_count(2, timeout=1.0)
+
+
 def test_bad_parameter_exits_non_zero_naming_it(launch):
     process = launch('puma_sim', 'puma_sim', params={'substeps': -1})
     assert process.wait(timeout=STARTUP) == 2

@@ -117,10 +117,12 @@ def parameter_specs(arm_model='puma3'):
         S('min_state_subscribers', 'int', 1,
           'lockstep: subscribers to the state topic to wait for before publishing state 0',
           low=0, high=100),
-        S('startup_timeout', 'double', 0.0,
-          'lockstep: wall time [s] to wait for subscribers and a command publisher before '
-          'giving up with an error (0 = wait forever)', low=0.0, high=3600.0),
-        S('diagnostics_period', 'double', 1.0, 'wall time [s] between /diagnostics messages',
+        S('startup_timeout', 'double', 20.0,
+          'lockstep: wall time [s] to wait for min_state_subscribers and a command publisher '
+          'before publishing state 0 anyway (with a warning); 0 = wait forever',
+          low=0.0, high=3600.0),
+        S('diagnostics_period', 'double', 1.0,
+          'period [s] of /diagnostics (realtime: wall time; lockstep: sim time)',
           low=0.01, high=3600.0),
     ]
 
@@ -200,7 +202,7 @@ class SimulatorConfig:
     command_timeout: float = 0.5
     safe_stop: str = 'brake'
     min_state_subscribers: int = 1
-    startup_timeout: float = 0.0
+    startup_timeout: float = 20.0
     diagnostics_period: float = 1.0
     _validated: bool = field(default=False, repr=False, compare=False)
 

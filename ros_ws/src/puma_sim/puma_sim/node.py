@@ -34,9 +34,12 @@ All topics are reliable, keep-last 100 (``/clock`` keep-last 10).
 Modes
 -----
 ``lockstep`` (deterministic; the default)
-    1. Startup: wait (wall clock, ``startup_timeout``, 0 = forever) until
-       ``/joint_states`` has ``min_state_subscribers`` matched subscribers and
-       the command topic has a publisher; then publish state 0.
+    1. Startup: wait until ``/joint_states`` has ``min_state_subscribers``
+       matched subscribers and the command topic has a publisher, or until
+       ``startup_timeout`` wall seconds have passed (0 = no limit; then with
+       a warning), and publish state 0.  State 0 is published once: a node
+       that subscribes later misses it (so set ``min_state_subscribers`` to
+       the number of consumers, e.g. 3 for identifier, controller, recorder).
     2. **Which command is u(k)**: the first command message received after
        state k was published is u(k) (a controller sends exactly one command
        in response to each state).  The sim then steps with it (or, if it is
@@ -85,7 +88,7 @@ from std_msgs.msg import Float64MultiArray
 from .config import SimulatorConfig, check_value, parameter_specs
 from .simulator import ArmSimulator
 
-EXIT_OK, EXIT_CONFIG, EXIT_STARTUP = 0, 2, 3
+EXIT_OK, EXIT_CONFIG = 0, 2
 RELIABLE = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST,
                       reliability=ReliabilityPolicy.RELIABLE)
 
@@ -229,21 +232,21 @@ class PumaSimNode(Node):
     def _lockstep_startup(self):
         subscribers = self.state_pub.get_subscription_count()
         commanders = self.count_publishers(self.command_sub.topic_name)
-        if subscribers >= self.config.min_state_subscribers and commanders >= 1:
-            self.startup_timer.cancel()
-            self._started = True
-            self._state = 'running'
-            self._rate_mark = (time.monotonic(), self.sim.k)
-            self._publish_state()
-            return
+        ready = subscribers >= self.config.min_state_subscribers and commanders >= 1
         waited = time.monotonic() - self._start_wall
-        if self.config.startup_timeout > 0 and waited > self.config.startup_timeout:
-            self.get_logger().error(
+        if not ready and not (0 < self.config.startup_timeout < waited):
+            return
+        if not ready:
+            self.get_logger().warn(
                 f'startup_timeout: after {waited:.1f} s, /joint_states has {subscribers} '
-                f'subscriber(s) (need {self.config.min_state_subscribers}) and '
-                f'{self.command_sub.topic_name} {commanders} publisher(s) (need 1)')
-            self.startup_timer.cancel()
-            self._finish(EXIT_STARTUP)
+                f'subscriber(s) (want {self.config.min_state_subscribers}) and '
+                f'{self.command_sub.topic_name} {commanders} publisher(s) (want 1): '
+                'publishing state 0 anyway; waiting for u(0)')
+        self.startup_timer.cancel()
+        self._started = True
+        self._state = 'running'
+        self._rate_mark = (time.monotonic(), self.sim.k)
+        self._publish_state()
 
     def _realtime_tick(self):
         if self.done.done():
@@ -362,7 +365,7 @@ class PumaSimNode(Node):
 
 
 def main(args=None):
-    """Run the node; returns the exit status (0 ok, 2 bad parameter, 3 startup timeout)."""
+    """Run the node; returns the exit status (0 ok, 2 bad parameter)."""
     rclpy.init(args=args)
     node = None
     executor = SingleThreadedExecutor()
