@@ -148,3 +148,17 @@ def test_state_dict_round_trip():
     for x, z in zip(xs, zs):
         est.update(x, z)
     np.testing.assert_array_equal(est.W, W1)
+
+
+def test_q_reset_extension_restarts_q_at_reset_updates():
+    r = 3
+    est = LayerEstimator(1, 2, _cfg(estimator='mrls', reset_period=r, mrls_q_reset='zero'))
+    xs = np.random.default_rng(7).normal(size=(7, 2))
+    for k, x in enumerate(xs, start=1):
+        est.update(x, np.array([0.1]))
+        if k == 2 * r:
+            np.testing.assert_allclose(est.Q[0], x)       # Q = gamma * 0 + x(k-1)
+    thesis = LayerEstimator(1, 2, _cfg(estimator='mrls', reset_period=r))
+    for x in xs:
+        thesis.update(x, np.array([0.1]))
+    assert not np.allclose(thesis.Q, est.Q)

@@ -48,3 +48,11 @@ def test_averaged_variable_eq_7_6():
     np.testing.assert_allclose(averaged_variable(s, sp, u, up, eps=1.0), [4.0 / 4.0])
     assert np.isfinite(averaged_variable(np.array([1.0]), np.array([0.0]), np.array([0.0]),
                                          np.array([0.0]), eps=0.0)).all()
+
+
+def test_change_reading_extension_gives_one_for_constant_output():
+    y = np.array([2.0, 1.0, 1.0, 2.0, 0.0])
+    yp = np.array([1.0, 1.0, 2.0, -1.0, 0.0])
+    # figures ratio minus one: 2-1, 1-1, 2-1, -2-1; both zero stays 1
+    np.testing.assert_allclose(cauchy_variable(y, yp, 'change'), [1.0, 0.0, 1.0, -3.0, 1.0])
+    assert cauchy_forgetting(cauchy_variable(np.array([0.5]), np.array([0.5]), 'change'))[0] == 1.0
