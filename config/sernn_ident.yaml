@@ -12,3 +12,4 @@ sernn_ident:
     covariance_trace_limit: 1.0e12
     diagnostics_period: 1.0      # [s]
     error_window: 100            # samples in the running prediction-error RMS
+    statistics_file: ''          # if set: messages published per topic, JSON, written at exit

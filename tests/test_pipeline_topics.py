@@ -10,7 +10,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from ros_harness import CONFIG_DIR
+from ros_harness import CONFIG_DIR, wait_for
 from sernn_ident.weight_snapshot import decode_snapshot
 
 NODES = {
@@ -30,17 +30,28 @@ TOPICS = {
     '/loq_controller/reference': (JointState, 'loq_controller'),
 }
 
-SHORT_RUN = {'duration': 1.0, 'mode': 'lockstep'}
+# The sim starts once ident, controller and this test node receive its state.
 
 
 def start_nodes(launch, names):
+    """Start ``names``; the sim waits until every started subscriber of its state is matched."""
+    state_readers = 1 + sum(name in names for name in ('sernn_ident', 'loq_controller'))
     processes = {}
     for name in names:
         package, executable = NODES[name]
-        params = SHORT_RUN if name == 'puma_sim' else None
+        params = None
+        if name == 'puma_sim':
+            params = {'duration': 3.0, 'mode': 'lockstep',
+                      'min_state_subscribers': state_readers}
         processes[name] = launch(package, executable,
                                  params_file=CONFIG_DIR / f'{name}.yaml', params=params)
     return processes
+
+
+def wait_for_every_topic(collectors, timeout, count=20):
+    """Wait for ``count`` messages on each topic; TimeoutError names the first silent one."""
+    for topic, collector in collectors.items():
+        collector.wait_for_count(count, timeout=timeout, what=f'messages on {topic}')
 
 
 def test_messages_flow_on_every_topic(launch, test_node):
@@ -48,34 +59,34 @@ def test_messages_flow_on_every_topic(launch, test_node):
                   for topic, (msg_type, _) in TOPICS.items()}
     diagnostics = test_node.collect('/diagnostics', DiagnosticArray)
     start_nodes(launch, NODES)
-    for topic, collector in collectors.items():
-        collector.wait_for_count(20, timeout=60.0, what=f'messages on {topic}')
+    wait_for_every_topic(collectors, timeout=60.0)
 
     joint_states = collectors['/joint_states'].messages
     assert len(joint_states[0].velocity) == 3 and len(joint_states[0].effort) == 3
-    snapshot = decode_snapshot(collectors['/sernn/weights'].messages[-1])
-    assert {'A', 'B', 'C', 'E_o'} <= set(snapshot.matrices)
-    stamps = {m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in joint_states}
-    assert snapshot.stamp_ns in stamps or snapshot.stamp_ns > max(stamps)
-    assert len(collectors['/effort_controller/commands'].messages[-1].data) == 3
-    diagnostics.wait_for_count(1, timeout=30.0, what='/diagnostics')
-    senders = {status.name.split(':')[0] for m in diagnostics.messages for m_status in [m]
-               for status in m_status.status}
-    assert senders, 'diagnostics without status'
+    stamps = [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in joint_states]
+    assert stamps == sorted(set(stamps)), 'states must arrive once each, in order'
+    # Every snapshot belongs to a state the sim published, with all of A, B, C, E_o.
+    for msg in collectors['/sernn/weights'].messages[:20]:
+        snapshot = decode_snapshot(msg)
+        assert snapshot.stamp_ns in stamps
+        assert {'A', 'B', 'C', 'E_o'} <= set(snapshot.matrices)
+    assert all(len(m.data) == 3 for m in collectors['/effort_controller/commands'].messages)
+
+    def senders():
+        return {s.name.split(':')[0] for m in diagnostics.messages for s in m.status}
+    wait_for(lambda: set(NODES) <= senders(), timeout=30.0,
+             what='/diagnostics from each of the three nodes')
 
 
 @pytest.mark.parametrize('missing', list(NODES))
-def test_topics_of_a_missing_node_stay_silent(launch, test_node, missing):
-    """With one node not started, its topics carry nothing (the check above would fail)."""
+def test_the_check_fails_when_a_node_is_missing(launch, test_node, missing):
+    """Without one node, waiting for every topic times out on one of that node's topics."""
     collectors = {topic: test_node.collect(topic, msg_type)
-                  for topic, (msg_type, owner) in TOPICS.items()}
+                  for topic, (msg_type, _) in TOPICS.items()}
     start_nodes(launch, [n for n in NODES if n != missing])
-    silent = [t for t, (_, owner) in TOPICS.items() if owner == missing]
-    talking = [t for t, (_, owner) in TOPICS.items() if owner != missing]
-    if missing != 'puma_sim':
-        # The sim publishes state 0 whatever else runs.
-        collectors['/joint_states'].wait_for_count(1, timeout=60.0)
-    with pytest.raises(TimeoutError):
-        collectors[silent[0]].wait_for_count(1, timeout=3.0)
-    assert all(len(collectors[t]) == 0 for t in silent), silent
-    del talking
+    with pytest.raises(TimeoutError) as error:
+        wait_for_every_topic(collectors, timeout=8.0)
+    silent = {topic for topic, c in collectors.items() if len(c) == 0}
+    own = {topic for topic, (_, owner) in TOPICS.items() if owner == missing}
+    assert own <= silent, f'topics of {missing} carried messages: {own - silent}'
+    assert 'messages on /' in str(error.value)

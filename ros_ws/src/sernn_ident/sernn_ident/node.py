@@ -22,11 +22,13 @@ or covariance is undone (the last good state is restored), counted, and
 never published: the snapshot of that sample carries the restored weights.
 """
 
+import json
 import time
 
 import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -60,6 +62,8 @@ PARAMETERS = (
     ParameterSpec('diagnostics_period', 1.0,
                   'period of /diagnostics [s, wall clock]', low=0.01, high=3600.0,
                   dynamic=True),
+    ParameterSpec('statistics_file', '',
+                  'if set, messages published per topic are written there (JSON) at exit'),
     ParameterSpec('error_window', 100,
                   'samples in the running RMS of the prediction error', low=1, high=100000,
                   dynamic=True),
@@ -86,6 +90,7 @@ class SernnIdentNode(Node):
         self.rejected = 0
         self.recoveries = 0
         self.errors = []
+        self.published = {}
         self._rate_start = (time.monotonic(), 0)
 
         qos = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST,
@@ -94,8 +99,9 @@ class SernnIdentNode(Node):
         self.prediction_pub = self.create_publisher(JointState, '/sernn/prediction', qos)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self.create_subscription(JointState, '/joint_states', self.on_joint_states, qos)
+        self.wall = Clock(clock_type=ClockType.STEADY_TIME)
         self.diagnostics_timer = self.create_timer(
-            self.params['diagnostics_period'], self.publish_diagnostics)
+            self.params['diagnostics_period'], self.publish_diagnostics, clock=self.wall)
 
     # -- parameters ----------------------------------------------------------
 
@@ -103,7 +109,8 @@ class SernnIdentNode(Node):
         self.params[name] = value
         if name == 'diagnostics_period':
             self.diagnostics_timer.cancel()
-            self.diagnostics_timer = self.create_timer(value, self.publish_diagnostics)
+            self.diagnostics_timer = self.create_timer(value, self.publish_diagnostics,
+                                                       clock=self.wall)
 
     # -- measurement validation ----------------------------------------------
 
@@ -179,7 +186,8 @@ class SernnIdentNode(Node):
         matrices = {'A': weights['A'], 'B': weights['B'], 'C': weights['C'],
                     'E_o': self.net.prediction_error}
         stamp_ns = stamp.sec * 1_000_000_000 + stamp.nanosec
-        self.weights_pub.publish(encode_snapshot(self.samples, stamp_ns, matrices))
+        self._publish(self.weights_pub, '/sernn/weights',
+                      encode_snapshot(self.samples, stamp_ns, matrices))
         self.samples += 1
 
     def _diverged(self):
@@ -197,7 +205,11 @@ class SernnIdentNode(Node):
         msg.header.stamp = stamp
         msg.name = self.joint_names
         msg.velocity = [float(v) for v in yhat]
-        self.prediction_pub.publish(msg)
+        self._publish(self.prediction_pub, '/sernn/prediction', msg)
+
+    def _publish(self, publisher, topic, msg):
+        publisher.publish(msg)
+        self.published[topic] = self.published.get(topic, 0) + 1
 
     # -- diagnostics ---------------------------------------------------------
 
@@ -226,7 +238,15 @@ class SernnIdentNode(Node):
         status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
         array = DiagnosticArray(status=[status])
         array.header.stamp = self.get_clock().now().to_msg()
-        self.diagnostics_pub.publish(array)
+        self._publish(self.diagnostics_pub, '/diagnostics', array)
+
+    def write_statistics(self):
+        path = self.params['statistics_file']
+        if path:
+            with open(path, 'w') as stream:
+                json.dump({'node': 'sernn_ident', 'published': self.published,
+                           'samples': self.samples, 'rejected_measurements': self.rejected,
+                           'recoveries': self.recoveries}, stream, indent=1)
 
 
 def main(args=None):
@@ -241,6 +261,7 @@ def main(args=None):
         pass
     finally:
         if node is not None:
+            node.write_statistics()
             node.destroy_node()
         rclpy.try_shutdown()
 
