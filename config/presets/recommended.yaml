@@ -1,26 +1,37 @@
-# "Proposed" method of thesis chapter 6.1: two-layer SERNN, MRLS, EW-VFF,
-# explicit hidden teaching signal, linear observation, periodic covariance
-# resetting every 35 updates, N = P. Every extension off.
-# Values the thesis does not print (a, b, p0, the MRLS error reading) are
-# this project's choices; see the sernn_ident README/report for their effect.
+# Recommended default (chosen by measurement, `sernn-bench reproduce`; selection
+# on random weight seeds 100-119 of plants 1-5, reported on seeds 0-99):
+#   - two-layer SERNN architecture (supervision + error feedback, inter-layer
+#     links, explicit hidden teaching signal): this is what carries the gain;
+#   - SRLS, not MRLS: the MRLS term lowered the success rate under every reading
+#     measured (posterior/prior error, scales 1 .. 0.01, Q restarted with P);
+#   - constant forgetting 0.98: the EW-VFF of figs. 35-40 gives |x| >= 1, hence
+#     gamma <= 5/6 at every sample (memory of ~6 samples for 6-12 weights), and
+#     the covariance winds up (trace 1e5..1e7);
+#   - periodic covariance resetting every 35 updates (as the thesis), which
+#     measurably helps (ablation: reset 0 loses plants 2 and 4 runs);
+#   - a damped (Tikhonov, delta = 0.03) hidden teaching-signal solve instead of
+#     the plain pseudo-inverse: B is ill-conditioned early, the undamped solve
+#     clips and wrecks plant 4 (success 0.30 -> 1.00 on the selection seeds).
 network: two_layer
 n_hidden: null
 activation_a: 1.0
 activation_b: 3.0
 clip_eps: 1.0e-6
 linearisation: linear_observation
-estimator: mrls
-mrls_error: posterior      # eq. 5.19 (the derivation); eq. 5.26 prints the prior reading
-mrls_scale: 1.0            # as printed
-forgetting: variable
-vff_rule: figures          # figs. 35-40
-vff_signal: measured       # eq. 5.32
+estimator: srls
+mrls_error: posterior
+mrls_scale: 1.0
+mrls_q_reset: none
+forgetting: constant
+cff: 0.98
+vff_rule: figures
+vff_signal: measured
 vff_c: 5.0
 vff_gamma_min: 0.7
 gamma0: 1.0
 reset_period: 35
 p0: 100.0
-teaching_damping: 0.0      # Moore-Penrose pseudo-inverse (eq. 5.47-5.49)
+teaching_damping: 0.03
 teaching_clip: 0.99
 trace_max: null
 trace_min: null
