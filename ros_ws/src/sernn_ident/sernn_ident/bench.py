@@ -9,6 +9,8 @@
     3. an ablation architecture x estimator x forgetting x reset, and the
        readings of the MRLS term (error posterior/prior, scale), on random seeds;
     4. ``summary.json`` and ``report.md`` in DIR.
+``sernn-bench sensitivity [--seeds A:B] [--presets a,b] [--out DIR]``
+    success rates against the activation slope a, saturation b and p0.
 ``sernn-bench timing [--steps N]``
     median time per online step (single layer P = 3, two-layer plant-5 net).
 """
@@ -317,6 +319,29 @@ def _report(summary):
     return '\n'.join(lines) + '\n'
 
 
+def sensitivity(args):
+    """Success rate of a preset against the activation constants a, b and p0 (random seeds)."""
+    seeds = _seeds(args.seeds)
+    data = {p: benchmark_data(p) for p in PLANTS}
+    rows = []
+    for preset in args.presets.split(','):
+        base = load_preset(preset)
+        for key, values in (('activation_a', (0.5, 1.0, 2.0)), ('activation_b', (2.0, 3.0, 5.0)),
+                            ('p0', (10.0, 100.0, 1000.0))):
+            for v in values:
+                row = _sweep(base.replace(**{key: v}), seeds, data)
+                row.update(preset=preset, option=key, value=v)
+                rows.append(row)
+                _progress(f'{preset:>20} {key}={v:<7}: success {row["success_rate"]:.2f}, '
+                          f'identifiable {row["identifiable_rate"]:.2f}  per plant '
+                          + ' '.join(f'{x:.2f}' for x in row['success_per_plant'].values()))
+    if args.out:
+        Path(args.out).mkdir(parents=True, exist_ok=True)
+        with open(Path(args.out) / 'sensitivity.json', 'w') as fh:
+            json.dump(_jsonable(rows), fh, indent=1)
+    return 0
+
+
 def timing(args):
     """Median time per online step over ``args.steps`` steps."""
     rng = np.random.default_rng(0)
@@ -356,11 +381,17 @@ def main(argv=None):
     rp.add_argument('--ablation-seeds', type=int, default=None,
                     help='seeds per plant in the ablation (default 10, --quick 3)')
     rp.add_argument('--no-figures', action='store_true')
+    sp = sub.add_parser('sensitivity', help='success rate against a, b, p0')
+    sp.add_argument('--seeds', default='0:10')
+    sp.add_argument('--presets', default='recommended,thesis_proposed')
+    sp.add_argument('--out', default=None)
     tp = sub.add_parser('timing', help='median time per online step')
     tp.add_argument('--steps', type=int, default=10000)
     args = parser.parse_args(argv)
     if args.cmd == 'reproduce':
         return reproduce(args)
+    if args.cmd == 'sensitivity':
+        return sensitivity(args)
     return timing(args)
 
 
