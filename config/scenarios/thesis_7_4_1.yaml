@@ -11,7 +11,8 @@ sim:
   payload_mass: 0.0
 identifier:
   preset: thesis_proposed
-  overrides: {network: single_layer, estimator: srls}   # MRLS as printed winds up here (see report)
+  overrides: {network: single_layer, estimator: srls, vff_gamma_min: 0.95, vff_signal: averaged}
+  y_des: reference
 controller:
   preset: default
 reference:

@@ -13,7 +13,7 @@ sim:
   payload_pickup_time: 3.0
 identifier:
   preset: thesis_proposed
-  overrides: {network: single_layer, estimator: srls, vff_signal: averaged}
+  overrides: {network: single_layer, estimator: srls, vff_gamma_min: 0.95, vff_signal: averaged}
   y_des: reference
 controller:
   preset: default

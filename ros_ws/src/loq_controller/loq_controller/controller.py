@@ -29,6 +29,7 @@ _CHOICES = {
     'mode': MODES,
     'reference_prediction': ('exact', 'euler'),
     'position_observation': ('ginv', 'linear'),
+    'effort_weight': ('absolute', 'relative'),
 }
 _PER_JOINT = ('Q', 'R', 'rho', 'torque_limit', 'pd_kp', 'pd_kd', 'pd_ki', 'ct_kp', 'ct_kd',
               'q0', 'dither_amplitude')
@@ -64,6 +65,16 @@ class ControllerConfig:
         ``Y_d(k+1) = Y_d(k) + ydot_d(k) Ts``.
     position_observation : str
         ``ginv``: p = ginv(position) as eq. 7.1; ``linear``: p = position.
+    effort_weight : str
+        ``absolute``: R is the matrix of eq. 7.1 (thesis); ``relative``: the
+        effort weight of joint j is ``R_j (B Q B^T)_jj`` of the current
+        snapshot, so R_j is the fraction by which the one-step (dead-beat)
+        correction is shortened, ``1 / (1 + R_j)``, whatever the joint's inertia.
+    velocity_blend : float
+        K in (0, 1]: the law uses ``ydot(k) - (1 - K) E_o(k)``, i.e. the
+        identifier's prediction yhat(k) corrected by K times the measured
+        innovation (a fixed-gain observer), in place of the noisy measured
+        ydot(k); 1 = the measured velocity (thesis).
     pd_kp, pd_kd, pd_ki : list of float
         Safe law / PD baseline gains [N m/rad], [N m s/rad], [N m/(rad s)].
     pd_integral_limit : float
@@ -113,12 +124,14 @@ class ControllerConfig:
     activation_b: float = 3.0
     clip_eps: float = 1e-6
     Q: list = dataclasses.field(default_factory=lambda: [1.0, 1.0, 1.0])
-    R: list = dataclasses.field(default_factory=lambda: [1e-9, 1e-9, 1e-9])
-    rho: list = dataclasses.field(default_factory=lambda: [10.0, 10.0, 10.0])
+    R: list = dataclasses.field(default_factory=lambda: [1e-6, 1e-6, 1e-6])
+    rho: list = dataclasses.field(default_factory=lambda: [20.0, 20.0, 20.0])
     torque_limit: list = dataclasses.field(default_factory=lambda: [97.6, 186.4, 89.4])
     clip_torque: bool = True
     reference_prediction: str = 'exact'
     position_observation: str = 'ginv'
+    effort_weight: str = 'absolute'
+    velocity_blend: float = 1.0
     pd_kp: list = dataclasses.field(default_factory=lambda: [800.0, 2000.0, 100.0])
     pd_kd: list = dataclasses.field(default_factory=lambda: [80.0, 150.0, 3.0])
     pd_ki: list = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
@@ -137,7 +150,7 @@ class ControllerConfig:
     supervisor_position_error: float = 0.3
     supervisor_hold_time: float = 0.3
     torque_rate_limit: float = 0.0
-    b_min_singular_ratio: float = 0.0
+    b_min_singular_ratio: float = 0.01
     dither_amplitude: list = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
     dither_time: float = 0.0
     dither_seed: int = 0
@@ -201,6 +214,7 @@ class ControllerConfig:
             check(key, positive, 'a number > 0')
         check('supervisor_samples', lambda v: isinstance(v, int) and not isinstance(v, bool)
               and v >= 1, 'an integer >= 1')
+        check('velocity_blend', lambda v: is_num(v) and 0 < v <= 1, 'a number in (0, 1]')
         check('b_min_singular_ratio', lambda v: is_num(v) and 0 <= v < 1, 'a number in [0, 1)')
         check('dither_seed', lambda v: isinstance(v, int) and not isinstance(v, bool),
               'an integer')
@@ -256,7 +270,7 @@ PRESETS = {
         'startup': False, 'supervisor': False, 'clip_torque': False,
         'torque_rate_limit': 0.0, 'b_min_singular_ratio': 0.0,
         'dither_amplitude': 0.0, 'reference_prediction': 'euler',
-        'position_observation': 'ginv',
+        'position_observation': 'ginv', 'effort_weight': 'absolute', 'velocity_blend': 1.0,
     },
 }
 
@@ -416,9 +430,16 @@ class LoqController:
             p_next, p_d_next = act.ginv(Y_next), act.ginv(q_d_next)
         else:
             p_next, p_d_next = Y_next, q_d_next
+        if cfg.velocity_blend < 1.0:
+            # ydot_hat(k) = yhat(k) + K (ydot(k) - yhat(k)) = ydot(k) - (1 - K) E_o(k)
+            ydot = ydot - (1.0 - cfg.velocity_blend) * E_o
         r = loq_target(A, C, E_o, ydot, v_d_next, p_next, p_d_next, self.rho)
+        R = self.R
+        if cfg.effort_weight == 'relative':
+            # R_eff = diag(R_j (B Q B^T)_jj)
+            R = np.diag(np.asarray(cfg.R) * np.diag(B @ self.Q @ B.T))
         with np.errstate(all='ignore'):
-            u_loq = loq_control(B, self.Q, self.R, r)
+            u_loq = loq_control(B, self.Q, R, r)
         return u_loq, E_o
 
     def _finish(self, u):

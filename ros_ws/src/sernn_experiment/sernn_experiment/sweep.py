@@ -1,0 +1,222 @@
+"""Sweep of the in-process closed loop: seeds x references x conditions x controllers.
+
+    python -m sernn_experiment.sweep [--quick] [--seeds 50] [--workers 2] [--out results/sweep]
+                                     [--ablation] [--duration 20]
+
+* conditions: ``7.4.1`` and ``7.4.2`` (simulator and identifier sections of
+  ``thesis_7_4_1.yaml`` / ``thesis_7_4_2.yaml``);
+* references: the ``reference`` sections of the five scenario files
+  :data:`REFERENCES` (each run under both conditions);
+* controllers: :data:`CONTROLLERS` (LOQ default, LOQ thesis pure law, PD,
+  computed torque); ``--ablation`` adds :data:`ABLATIONS` (the pure law plus
+  one measure, the default minus one measure);
+* seeds 1..N (noise, initial weights, dither).
+
+Writes ``sweep.json`` (every run's metrics) and ``sweep.md`` (median and
+worst per condition and controller) into ``--out``; progress on stderr.
+Workers (at most 2) run under ``nice``.
+"""
+
+import argparse
+import json
+import math
+import os
+import sys
+import time
+from multiprocessing import Pool
+from pathlib import Path
+
+import numpy as np
+
+REFERENCES = ('thesis_7_4_1', 'thesis_7_4_2', 'ref_min_jerk', 'ref_smoothed_steps', 'ref_mixed')
+CONDITIONS = {'7.4.1': 'thesis_7_4_1', '7.4.2': 'thesis_7_4_2'}
+CONTROLLERS = {
+    'loq_default': {'preset': 'default'},
+    'loq_thesis': {'preset': 'thesis'},
+    'pd': {'preset': 'default', 'mode': 'pd'},
+    'computed_torque': {'preset': 'default', 'mode': 'computed_torque'},
+}
+#: one measure added to the thesis law / removed from the default
+ABLATIONS = {
+    'thesis+clip': {'preset': 'thesis', 'clip_torque': True},
+    'thesis+startup': {'preset': 'thesis', 'clip_torque': True, 'startup': True},
+    'thesis+supervisor': {'preset': 'thesis', 'clip_torque': True, 'supervisor': True},
+    'thesis+startup+supervisor': {'preset': 'thesis', 'clip_torque': True, 'startup': True,
+                                  'supervisor': True},
+    'default-startup': {'preset': 'default', 'startup': False},
+    'default-supervisor': {'preset': 'default', 'supervisor': False},
+    'default+dither': {'preset': 'default', 'dither_amplitude': [3.0, 5.0, 0.3],
+                       'dither_time': 3.0},
+    'default+rate_limit': {'preset': 'default', 'torque_rate_limit': 3000.0},
+    'default+b_floor': {'preset': 'default', 'b_min_singular_ratio': 0.01},
+}
+#: metrics tabulated (name, unit, lower is better)
+TABLE = (('rms_true_position', 'rad'), ('rms_estimated_position', 'rad'),
+         ('rms_true_velocity', 'rad/s'), ('dead_reckoning_floor', 'rad'),
+         ('time_to_reach', 's'), ('torque_rms', 'N m'), ('payload_compensation_time', 's'))
+
+
+def _init_worker(niceness):
+    try:
+        os.nice(niceness)
+    except OSError:
+        pass
+
+
+def _run_one(task):
+    """Worker: one run -> (task, metrics)."""
+    from .closed_loop import run
+    from .scenario import load_scenario
+
+    condition, reference, controller, seed, duration = task
+    base = load_scenario(CONDITIONS[condition])
+    ref = load_scenario(reference).reference
+    sc = base.with_changes(seed=seed, reference=ref, duration=duration,
+                           controller=dict(ALL_CONTROLLERS[controller]),
+                           name=f'{condition}/{reference}/{controller}/{seed}')
+    t0 = time.perf_counter()
+    try:
+        metrics = run(sc).metrics
+        error = ''
+    except Exception as exc:     # a run that raises is a failed run, reported, not hidden
+        metrics = {'diverged': True}
+        error = f'{type(exc).__name__}: {exc}'
+    metrics = {k: (float(v) if isinstance(v, (float, np.floating)) else v)
+               for k, v in metrics.items()}
+    return {'condition': condition, 'reference': reference, 'controller': controller,
+            'seed': seed, 'wall_s': time.perf_counter() - t0, 'error': error,
+            'metrics': metrics}
+
+
+ALL_CONTROLLERS = dict(CONTROLLERS, **ABLATIONS)
+
+
+def _fmt(x):
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return 'n/a'
+    if isinstance(x, float) and math.isinf(x):
+        return 'inf'
+    return f'{x:.4g}'
+
+
+def summarise(records):
+    """Group records by (condition, controller): counts, median and worst of :data:`TABLE`.
+
+    Returns
+    -------
+    list of dict
+    """
+    groups = {}
+    for r in records:
+        groups.setdefault((r['condition'], r['controller']), []).append(r)
+    rows = []
+    for (condition, controller), rs in sorted(groups.items()):
+        m = [r['metrics'] for r in rs]
+        row = {'condition': condition, 'controller': controller, 'runs': len(rs),
+               'diverged': sum(bool(x.get('diverged')) for x in m),
+               'saturated_long': sum(bool(x.get('saturated_long')) for x in m),
+               'errors': sum(bool(r['error']) for r in rs)}
+        for name, _ in TABLE:
+            vals = np.array([x.get(name, np.nan) for x in m], dtype=float)
+            finite = vals[~np.isnan(vals)]
+            row[f'{name}_median'] = float(np.median(finite)) if finite.size else float('nan')
+            row[f'{name}_worst'] = float(np.max(finite)) if finite.size else float('nan')
+        rmsq = np.array([x.get('rms_true_position', np.inf) for x in m], dtype=float)
+        floor = np.array([x.get('dead_reckoning_floor', np.nan) for x in m], dtype=float)
+        with np.errstate(invalid='ignore', divide='ignore'):
+            ratio = rmsq / floor
+        ok = np.isfinite(ratio)
+        row['true_over_floor_median'] = float(np.median(ratio[ok])) if ok.any() else float('nan')
+        rows.append(row)
+    return rows
+
+
+def markdown(rows, header):
+    """The summary as a markdown document."""
+    lines = [f'# Closed-loop sweep\n\n{header}\n',
+             'Median / worst over all runs of a condition and controller (worst = max; '
+             '`inf` = a run that diverged). Errors after 0.5 s; see '
+             '`sernn_experiment/metrics.py` for the definitions.\n']
+    cols = ['condition', 'controller', 'runs', 'diverged', 'sat. >0.5 s']
+    cols += [f'{n} [{u}]' for n, u in TABLE] + ['true/floor']
+    lines.append('| ' + ' | '.join(cols) + ' |')
+    lines.append('|' + '---|' * len(cols))
+    for r in rows:
+        cells = [r['condition'], r['controller'], str(r['runs']), str(r['diverged']),
+                 str(r['saturated_long'])]
+        cells += [f"{_fmt(r[f'{n}_median'])} / {_fmt(r[f'{n}_worst'])}" for n, _ in TABLE]
+        cells.append(_fmt(r['true_over_floor_median']))
+        lines.append('| ' + ' | '.join(cells) + ' |')
+    return '\n'.join(lines) + '\n'
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    parser.add_argument('--quick', action='store_true',
+                        help='3 seeds, 6 s runs (a smoke test of the whole pipeline)')
+    parser.add_argument('--seeds', type=int, default=50, help='seeds 1..N (default 50)')
+    parser.add_argument('--duration', type=float, default=20.0, help='run length [s]')
+    parser.add_argument('--workers', type=int, default=2, help='processes (at most 2)')
+    parser.add_argument('--ablation', action='store_true',
+                        help='add the one-measure-on / one-measure-off controllers')
+    parser.add_argument('--ablation-seeds', type=int, default=None,
+                        help='seeds for the ablation controllers (default: --seeds)')
+    parser.add_argument('--controllers', nargs='*', default=None,
+                        help=f'subset of {list(ALL_CONTROLLERS)}')
+    parser.add_argument('--conditions', nargs='*', default=list(CONDITIONS),
+                        help=f'subset of {list(CONDITIONS)}')
+    parser.add_argument('--references', nargs='*', default=list(REFERENCES),
+                        help=f'subset of {list(REFERENCES)}')
+    parser.add_argument('--out', default='results/sweep', help='output folder')
+    parser.add_argument('--nice', type=int, default=10, help='niceness of the workers')
+    args = parser.parse_args(argv)
+    if args.quick:
+        args.seeds, args.duration = 3, 6.0
+    workers = max(1, min(2, args.workers))
+    controllers = args.controllers or (list(CONTROLLERS) + (list(ABLATIONS) if args.ablation
+                                                            else []))
+    for c in controllers:
+        if c not in ALL_CONTROLLERS:
+            parser.error(f'controller {c!r} is not allowed; expected one of '
+                         f'{list(ALL_CONTROLLERS)}')
+    tasks = []
+    for controller in controllers:
+        n = args.seeds
+        if controller in ABLATIONS and args.ablation_seeds:
+            n = args.ablation_seeds
+        for condition in args.conditions:
+            for reference in args.references:
+                for seed in range(1, n + 1):
+                    tasks.append((condition, reference, controller, seed, args.duration))
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    print(f'[sweep] {len(tasks)} runs ({len(controllers)} controllers, {args.conditions}, '
+          f'{len(args.references)} references, {args.duration:g} s each), {workers} workers',
+          file=sys.stderr, flush=True)
+    records = []
+    t0 = time.time()
+    with Pool(workers, initializer=_init_worker, initargs=(args.nice,)) as pool:
+        for i, rec in enumerate(pool.imap_unordered(_run_one, tasks, chunksize=4), 1):
+            records.append(rec)
+            if i % 20 == 0 or i == len(tasks):
+                el = time.time() - t0
+                eta = el / i * (len(tasks) - i)
+                print(f'[sweep] {i}/{len(tasks)} runs, {el:.0f} s elapsed, ~{eta:.0f} s left',
+                      file=sys.stderr, flush=True)
+    records.sort(key=lambda r: (r['condition'], r['controller'], r['reference'], r['seed']))
+    rows = summarise(records)
+    cmd = 'python -m sernn_experiment.sweep ' + ' '.join(argv if argv is not None
+                                                         else sys.argv[1:])
+    header = (f'Command: `{cmd.strip()}`  \n{len(records)} runs, seeds 1..{args.seeds}, '
+              f'{args.duration:g} s each, references {", ".join(args.references)}; '
+              f'wall time {time.time() - t0:.0f} s.')
+    (out / 'sweep.json').write_text(json.dumps({'command': cmd, 'summary': rows,
+                                                'runs': records}, indent=1))
+    (out / 'sweep.md').write_text(markdown(rows, header))
+    print(markdown(rows, header))
+    print(f'[sweep] wrote {out / "sweep.md"} and {out / "sweep.json"}', file=sys.stderr)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
