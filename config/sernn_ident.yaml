@@ -3,13 +3,17 @@
 sernn_ident:
   ros__parameters:
     use_sim_time: true
-    preset: recommended          # config/presets/<name>.yaml, or a path to a preset YAML
-    initial_weights_seed: 0      # -1: zero initial weights
+    preset: thesis_proposed      # config/presets/<name>.yaml, or a path to a preset YAML
+    # The LOQ controller needs the single-layer net of eq. 7.2 (A, B, C):
+    preset_overrides: '{network: single_layer}'
+    initial_weights: random      # random | zero | I | II | III | IV
+    initial_weights_seed: 0
     initial_weights_scale: 0.1
     max_abs_velocity: 50.0       # [rad/s] measurements beyond are rejected
     max_abs_effort: 5000.0       # [N m]
     weight_limit: 1.0e6          # divergence detection: |w| above -> undo the update
     covariance_trace_limit: 1.0e12
     diagnostics_period: 1.0      # [s]
+    reference_timeout: 5.0       # [s wall] vff_signal averaged: wait for y_des(k)
     error_window: 100            # samples in the running prediction-error RMS
     statistics_file: ''          # if set: messages published per topic, JSON, written at exit

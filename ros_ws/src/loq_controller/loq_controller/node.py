@@ -11,7 +11,11 @@ Topics (remappable):
 ``/effort_controller/commands`` (std_msgs/Float64MultiArray, out)
     u(k) [N m], one per sample, the sim's joint order.
 ``/loq_controller/reference`` (sensor_msgs/JointState, out)
-    q_d(k), qd_d(k), stamped with sample k.
+    q_d, qd_d of a sample, stamped with that sample's time, published one
+    sample ahead: reference(0) at start-up, reference(k+1) with u(k).  The
+    identifier's averaged forgetting signal (eq. 7.6) reads y_des(k) from it
+    before it updates on sample k.  Reliable and transient-local, so that
+    reference(0) reaches a reader that matches late.
 ``/loq_controller/state_estimate`` (sensor_msgs/JointState, out)
     the controller's own integrated position Y(k) (eq. 2.48) and y(k).
 ``/diagnostics`` (diagnostic_msgs/DiagnosticArray, out)
@@ -37,7 +41,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from sernn_ident.node_parameters import (ParameterError, ParameterSpec, add_set_callback,
                                          declare, exit_on_parameter_error)
@@ -53,6 +57,10 @@ from loq_controller.references import Reference
 #: state 0 only once its publisher and subscription are matched.
 LOCKSTEP_QOS = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST,
                           reliability=ReliabilityPolicy.RELIABLE)
+#: QoS of /loq_controller/reference (see the module docstring).
+REFERENCE_QOS = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST,
+                           reliability=ReliabilityPolicy.RELIABLE,
+                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 NODE_PARAMETERS = (
     ParameterSpec('preset', 'default',
@@ -164,7 +172,8 @@ class LoqControllerNode(Node):
 
         self.command_pub = self.create_publisher(
             Float64MultiArray, '/effort_controller/commands', LOCKSTEP_QOS)
-        self.reference_pub = self.create_publisher(JointState, '/loq_controller/reference', 100)
+        self.reference_pub = self.create_publisher(
+            JointState, '/loq_controller/reference', REFERENCE_QOS)
         self.estimate_pub = self.create_publisher(
             JointState, '/loq_controller/state_estimate', 100)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
@@ -175,6 +184,15 @@ class LoqControllerNode(Node):
         self.create_timer(self.params['diagnostics_period'], self.publish_diagnostics,
                           clock=self.wall)
         self._rate_start = (time.monotonic(), 0)
+        self._publish_reference(0, 0)
+
+    def _publish_reference(self, k, stamp_ns):
+        """reference(k) = q_d(k Ts), qd_d(k Ts), stamped ``stamp_ns``."""
+        q_d, qd_d = self.reference(k * self.config.Ts)
+        msg = JointState(name=self.joint_names or [], position=[float(x) for x in q_d],
+                         velocity=[float(x) for x in qd_d])
+        msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(int(stamp_ns), 1_000_000_000)
+        self._publish(self.reference_pub, '/loq_controller/reference', msg)
 
     def _load_reference(self):
         path = self.params['reference_file']
@@ -279,10 +297,7 @@ class LoqControllerNode(Node):
         self._publish(self.command_pub, '/effort_controller/commands',
                       Float64MultiArray(data=[float(x) for x in u]))
         info = self.core.last
-        self._publish(self.reference_pub, '/loq_controller/reference', JointState(
-            header=msg.header, name=self.joint_names,
-            position=[float(x) for x in info['q_d']],
-            velocity=[float(x) for x in info['qd_d']]))
+        self._publish_reference(k + 1, stamp + round(self.config.Ts * 1e9))
         self._publish(self.estimate_pub, '/loq_controller/state_estimate', JointState(
             header=msg.header, name=self.joint_names,
             position=[float(x) for x in info['Y']], velocity=[float(x) for x in y],

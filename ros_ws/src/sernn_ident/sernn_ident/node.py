@@ -11,6 +11,10 @@ A thin adapter over :mod:`sernn_ident.network`.  Topics (remappable):
 ``/sernn/prediction`` (sensor_msgs/JointState, out)
     yhat(k+1) in ``velocity``, stamped with sample k (the sample it was
     predicted from), published once u(k) is known (with sample k+1).
+``/loq_controller/reference`` (sensor_msgs/JointState, in; only with the
+averaged forgetting signal, ``vff_signal: averaged``)
+    y_des(k) of eq. 7.6 in ``velocity``; sample k waits for the reference
+    stamped within Ts/2 of its own stamp (at most ``reference_timeout``).
 ``/diagnostics`` (diagnostic_msgs/DiagnosticArray, out)
 
 Per sample k: ``predict(u(k-1))`` gives yhat(k), then ``update(y(k))``
@@ -24,19 +28,21 @@ never published: the snapshot of that sample carries the restored weights.
 
 import json
 import time
+from collections import OrderedDict
 
 import numpy as np
 import rclpy
+import yaml
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from sernn_ident.config import load_preset
-from sernn_ident.network import SingleLayerSERNN
+from sernn_ident.network import build_network
 from sernn_ident.node_parameters import (ParameterError, ParameterSpec, add_set_callback,
                                          declare, exit_on_parameter_error)
 from sernn_ident.weight_snapshot import encode_snapshot
@@ -44,9 +50,16 @@ from sernn_ident.weight_snapshot import encode_snapshot
 PARAMETERS = (
     ParameterSpec('preset', 'recommended',
                   'identifier options: a preset name in config/presets/ or a YAML path'),
-    ParameterSpec('initial_weights_seed', 0,
-                  'seed of the random initial weights (-1: all-zero initial weights)',
-                  low=-1, high=2**31 - 1),
+    ParameterSpec('preset_overrides', '{network: single_layer}',
+                  'options that replace the preset\'s, as a YAML mapping in a string, e.g. '
+                  '"{network: single_layer, estimator: srls}"'),
+    ParameterSpec('initial_weights', 'random',
+                  'initial weights: random (scale * N(0, 1) for A, B, C in that order, from '
+                  'initial_weights_seed), zero, or the fixed sets I, II, III, or IV (random '
+                  'set of the chapter-6 benchmarks, from initial_weights_seed)',
+                  choices=('random', 'zero', 'I', 'II', 'III', 'IV')),
+    ParameterSpec('initial_weights_seed', 0, 'seed of the random initial weights',
+                  low=0, high=2**31 - 1),
     ParameterSpec('initial_weights_scale', 0.1,
                   'standard deviation of the random initial weights', low=0.0, high=10.0),
     ParameterSpec('max_abs_velocity', 50.0,
@@ -59,6 +72,9 @@ PARAMETERS = (
     ParameterSpec('covariance_trace_limit', 1e12,
                   'an update leaving a covariance trace above this is undone (divergence)',
                   low=1.0, high=1e300),
+    ParameterSpec('reference_timeout', 5.0,
+                  'vff_signal averaged: wall seconds to wait for y_des(k) before updating '
+                  'without it (counted)', low=0.0, high=3600.0, dynamic=True),
     ParameterSpec('diagnostics_period', 1.0,
                   'period of /diagnostics [s, wall clock]', low=0.01, high=3600.0,
                   dynamic=True),
@@ -71,7 +87,7 @@ PARAMETERS = (
 
 
 class SernnIdentNode(Node):
-    """Feeds /joint_states to a :class:`SingleLayerSERNN`, publishes its weights."""
+    """Feeds /joint_states to a SERNN (single layer by default), publishes its weights."""
 
     def __init__(self):
         super().__init__('sernn_ident')
@@ -80,7 +96,17 @@ class SernnIdentNode(Node):
         try:
             self.config = load_preset(self.params['preset'])
         except (ValueError, OSError) as error:
-            raise ParameterError(f"parameter 'preset' = {self.params['preset']!r}: {error}")
+            raise ParameterError(
+                f"parameter 'preset' = {self.params['preset']!r} is invalid: {error}") from None
+        try:
+            overrides = yaml.safe_load(self.params['preset_overrides']) or {}
+            if not isinstance(overrides, dict):
+                raise ValueError('expected a YAML mapping')
+            self.config = self.config.replace(**overrides)
+        except (ValueError, yaml.YAMLError) as error:
+            raise ParameterError(
+                f"parameter 'preset_overrides' = {self.params['preset_overrides']!r} is "
+                f'invalid: {error}') from None
         self.net = None              # built on the first valid message (sizes from it)
         self.joint_names = None
         self.previous_effort = None  # u(k-1) of the last accepted sample
@@ -99,6 +125,18 @@ class SernnIdentNode(Node):
         self.prediction_pub = self.create_publisher(JointState, '/sernn/prediction', qos)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self.create_subscription(JointState, '/joint_states', self.on_joint_states, qos)
+        self.needs_reference = self.config.vff_signal == 'averaged'
+        self.pending = OrderedDict()     # stamp_ns -> (msg, wall ns received)
+        self.references = OrderedDict()  # stamp_ns -> desired velocity y_des
+        self.missing_references = 0
+        if self.needs_reference:
+            reference_qos = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST,
+                                       reliability=ReliabilityPolicy.RELIABLE,
+                                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
+            self.create_subscription(JointState, '/loq_controller/reference',
+                                     self.on_reference, reference_qos)
+            self.create_timer(0.005, self._process_pending,
+                              clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.wall = Clock(clock_type=ClockType.STEADY_TIME)
         self.diagnostics_timer = self.create_timer(
             self.params['diagnostics_period'], self.publish_diagnostics, clock=self.wall)
@@ -142,21 +180,63 @@ class SernnIdentNode(Node):
         return y, u
 
     def _build_network(self, msg, n):
+        kind = self.params['initial_weights']
         seed = self.params['initial_weights_seed']
-        initial = None
-        if seed >= 0:
+        if kind == 'random':
             rng = np.random.default_rng(seed)
             scale = self.params['initial_weights_scale']
-            initial = {'A': scale * rng.standard_normal((n, n)),
-                       'B': scale * rng.standard_normal((n, n)),
-                       'C': scale * rng.standard_normal((n, n))}
-        self.net = SingleLayerSERNN(n_outputs=n, n_inputs=n, config=self.config,
-                                    initial_weights=initial)
+            initial = {name: scale * rng.standard_normal((n, n)) for name in ('A', 'B', 'C')}
+        elif kind == 'zero':
+            initial = {name: np.zeros((n, n)) for name in ('A', 'B', 'C')}
+        elif kind == 'IV':
+            initial = np.random.default_rng(seed)
+        else:
+            initial = kind
+        self.net = build_network(n, n, config=self.config, initial_weights=initial)
         self.joint_names = list(msg.name) or [f'joint_{i + 1}' for i in range(n)]
 
     # -- the online step -----------------------------------------------------
 
+    def on_reference(self, msg):
+        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        self.references[stamp] = np.asarray(msg.velocity, dtype=float)
+        while len(self.references) > 1000:
+            self.references.popitem(last=False)
+        self._process_pending()
+
+    def _reference_for(self, stamp):
+        """y_des of the reference stamped ``stamp`` (to 1 us, for rounding); None if none."""
+        for ref_stamp in reversed(self.references):
+            if abs(ref_stamp - stamp) <= 1000:
+                return self.references[ref_stamp]
+        return None
+
     def on_joint_states(self, msg):
+        if not self.needs_reference:
+            self._step(msg, None)
+            return
+        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        self.pending[stamp] = (msg, time.monotonic_ns())
+        self._process_pending()
+
+    def _process_pending(self):
+        """Update on the waiting states in order, each once its y_des(k) is known."""
+        while self.pending:
+            stamp, (msg, received) = next(iter(self.pending.items()))
+            y_des = self._reference_for(stamp)
+            if y_des is None:
+                waited = (time.monotonic_ns() - received) * 1e-9
+                if len(self.pending) == 1 and waited < self.params['reference_timeout']:
+                    return
+                self.missing_references += 1
+                self.get_logger().warn(
+                    f'no reference for the sample stamped {stamp} ns: updating without '
+                    f'y_des ({self.missing_references} so far)', throttle_duration_sec=1.0)
+            del self.pending[stamp]
+            self._step(msg, y_des)
+
+    def _step(self, msg, y_des):
+        """The online step on sample k (see the module docstring)."""
         valid = self._validate(msg)
         if valid is None:
             return
@@ -168,7 +248,10 @@ class SernnIdentNode(Node):
             # yhat(k) from x_o(k-1) = [y(k-1); u(k-1); E_o(k-1)]
             yhat = self.net.predict(u_previous)
             self._publish_prediction(self.pending_prediction, yhat)
-        self.net.update(y)
+        if y_des is not None and y_des.size == y.size:
+            self.net.update(y, y_des=y_des)
+        else:
+            self.net.update(y)
         if self._diverged():
             self.recoveries += 1
             self.get_logger().error(
@@ -182,9 +265,11 @@ class SernnIdentNode(Node):
         if self.net.sample_count > 1:
             self.errors.append(float(np.sqrt(np.mean(self.net.prediction_error ** 2))))
             del self.errors[:-self.params['error_window']]
-        weights = self.net.weights
-        matrices = {'A': weights['A'], 'B': weights['B'], 'C': weights['C'],
-                    'E_o': self.net.prediction_error}
+        matrices = dict(self.net.weights, E_o=self.net.prediction_error)
+        for layer, gamma in self.net.forgetting.items():
+            matrices[f'forgetting_{layer}'] = np.ravel(gamma)
+        for layer, trace in self.net.covariance_trace.items():
+            matrices[f'covariance_trace_{layer}'] = np.ravel(trace)
         stamp_ns = stamp.sec * 1_000_000_000 + stamp.nanosec
         self._publish(self.weights_pub, '/sernn/weights',
                       encode_snapshot(self.samples, stamp_ns, matrices))
@@ -220,6 +305,7 @@ class SernnIdentNode(Node):
         self._rate_start = (now, self.samples)
         status = DiagnosticStatus(name='sernn_ident: identifier', hardware_id='sernn')
         values = {'samples': self.samples, 'rejected_measurements': self.rejected,
+                  'missing_references': self.missing_references,
                   'recoveries': self.recoveries, 'step_rate_hz': f'{rate:.1f}'}
         if self.net is not None:
             values['prediction_error_rms'] = (

@@ -18,6 +18,9 @@ type).  Layout::
 For the single-layer SERNN of eq. 7.2 the blocks are ``A`` (P x P),
 ``B`` (M x P), ``C`` (P x P) (output neuron j's weights are column j of
 ``[A; B; C]``) and ``E_o`` (P x 1), the a priori prediction error E_o(k).
+The identifier adds, per layer, ``forgetting_<layer>`` (the forgetting
+factors gamma_j) and ``covariance_trace_<layer>`` (trace P_j) as column
+blocks, for logging; consumers look blocks up by label and ignore the rest.
 All integers in the header are exact in float64 (below 2**53).
 """
 
