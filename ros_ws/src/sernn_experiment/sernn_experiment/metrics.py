@@ -23,10 +23,14 @@ named; "after 0.5 s" means samples with t >= ``settle_time``):
 ``torque_rms``
     RMS over joints and samples of the command [N m], whole run.
 ``payload_compensation_time``
-    time after the pick-up until the controller's own tracking error |Y - q_d|
-    (max joint, 0.1 s moving RMS) is back below ``max(1.5 x its level in the
-    second before the pick-up, 0.005 rad)`` and stays there for 0.5 s; 0 if
-    the pick-up never pushes it above; ``nan`` without a pick-up in the run.
+    the controller's own tracking error |Y - q_d| (max joint, 0.2 s trailing
+    moving RMS, "level") is compared with ``threshold = max(1.5 x its highest
+    level in the second before the pick-up, 0.005 rad)``: the time from the
+    pick-up until the level, once above the threshold, is back below it and
+    stays there for 0.3 s, searched over the 2 s after the pick-up; 0 if the
+    pick-up never pushes it above; ``inf`` if not back within 2 s; ``nan``
+    without a pick-up.  ``payload_pre_level`` (that highest level) and
+    ``payload_peak_level`` (highest level in the second after) go with it.
 """
 
 import numpy as np
@@ -37,6 +41,11 @@ DEFAULTS = {
     'saturation_time': 0.5,
     'reach_error': 0.05,
     'reach_hold': 0.2,
+    'payload_window': 0.2,
+    'payload_factor': 1.5,
+    'payload_search': 2.0,
+    'payload_floor': 0.005,
+    'payload_hold': 0.3,
 }
 
 
@@ -117,7 +126,8 @@ def compute_metrics(log, Ts, torque_limit, pickup_time=None, **options):
         'rms_estimated_position': _rms(e_est[after]) if finite else float('inf'),
         'rms_true_velocity': _rms((qd - qd_d)[after]) if finite else float('inf'),
         'dead_reckoning_floor': _rms((Y - q)[after]) if finite else float('inf'),
-        'max_true_position_error': float(np.max(err_max[after])) if finite else float('inf'),
+        'max_true_position_error': (float(np.max(err_max[after])) if np.any(after)
+                                    else float('nan')) if finite else float('inf'),
         'time_to_reach': float(t[i_reach]) if i_reach is not None else float('inf'),
         'torque_rms': _rms(u) if finite else float('inf'),
         'payload_compensation_time': float('nan'),
@@ -126,14 +136,22 @@ def compute_metrics(log, Ts, torque_limit, pickup_time=None, **options):
         out[f'rms_true_position_j{j + 1}'] = _rms(e_true[after, j]) if finite else float('inf')
     if pickup_time is not None and pickup_time >= 0 and finite and t[-1] > pickup_time:
         k_p = int(round(pickup_time / Ts))
-        level = _moving_rms(np.max(np.abs(e_est), axis=1), max(1, int(round(0.1 / Ts))))
+        window = max(1, int(round(opt['payload_window'] / Ts)))
+        level = _moving_rms(np.max(np.abs(e_est), axis=1), window)
         before = level[max(0, k_p - int(round(1.0 / Ts))):k_p]
-        threshold = max(1.5 * float(np.max(before)) if before.size else 0.0, 0.005)
+        pre = float(np.max(before)) if before.size else 0.0
+        threshold = max(opt['payload_factor'] * pre, opt['payload_floor'])
+        after_1s = level[k_p:k_p + int(round(1.0 / Ts))]
+        level = level[:k_p + int(round(opt['payload_search'] / Ts))]
+        out['payload_pre_level'] = pre
+        out['payload_peak_level'] = float(np.max(after_1s)) if after_1s.size else float('nan')
+        out['payload_threshold'] = threshold
         if not np.any(level[k_p:] > threshold):
             out['payload_compensation_time'] = 0.0
         else:
-            i = _stays_below(level, threshold, k_p, int(round(0.5 / Ts)))
+            first_above = k_p + int(np.argmax(level[k_p:] > threshold))
+            i = _stays_below(level, threshold, first_above,
+                             max(1, int(round(opt['payload_hold'] / Ts))))
             out['payload_compensation_time'] = (float(t[i] - t[k_p]) if i is not None
                                                 else float('inf'))
-        out['payload_threshold'] = threshold
     return out

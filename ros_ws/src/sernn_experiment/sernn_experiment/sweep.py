@@ -9,7 +9,8 @@
   :data:`REFERENCES` (each run under both conditions);
 * controllers: :data:`CONTROLLERS` (LOQ default, LOQ thesis pure law, PD,
   computed torque); ``--ablation`` adds :data:`ABLATIONS` (the pure law plus
-  one measure, the default minus one measure);
+  one measure, the default minus one measure, the thesis's identifier
+  reading; an entry's ``_identifier`` key holds identifier overrides);
 * seeds 1..N (noise, initial weights, dither).
 
 Writes ``sweep.json`` (every run's metrics) and ``sweep.md`` (median and
@@ -48,7 +49,14 @@ ABLATIONS = {
     'default+dither': {'preset': 'default', 'dither_amplitude': [3.0, 5.0, 0.3],
                        'dither_time': 3.0},
     'default+rate_limit': {'preset': 'default', 'torque_rate_limit': 3000.0},
-    'default+b_floor': {'preset': 'default', 'b_min_singular_ratio': 0.01},
+    'thesis+b_floor': {'preset': 'thesis', 'b_min_singular_ratio': 0.01},
+    'default-b_floor': {'preset': 'default', 'b_min_singular_ratio': 0.0},
+    'default-clip': {'preset': 'default', 'clip_torque': False},
+    # the identifier as the thesis prints it (MRLS, gamma_min 0.7) under the default law
+    'default+thesis_identifier': {'preset': 'default',
+                                  '_identifier': {'estimator': 'mrls', 'vff_gamma_min': 0.7}},
+    'thesis+thesis_identifier': {'preset': 'thesis',
+                                 '_identifier': {'estimator': 'mrls', 'vff_gamma_min': 0.7}},
 }
 #: metrics tabulated (name, unit, lower is better)
 TABLE = (('rms_true_position', 'rad'), ('rms_estimated_position', 'rad'),
@@ -71,8 +79,10 @@ def _run_one(task):
     condition, reference, controller, seed, duration = task
     base = load_scenario(CONDITIONS[condition])
     ref = load_scenario(reference).reference
-    sc = base.with_changes(seed=seed, reference=ref, duration=duration,
-                           controller=dict(ALL_CONTROLLERS[controller]),
+    ctrl = dict(ALL_CONTROLLERS[controller])
+    ident = ctrl.pop('_identifier', None)
+    sc = base.with_changes(seed=seed, reference=ref, duration=duration, controller=ctrl,
+                           identifier={'overrides': ident} if ident else None,
                            name=f'{condition}/{reference}/{controller}/{seed}')
     t0 = time.perf_counter()
     try:
