@@ -6,9 +6,15 @@ schema, in log (receive) time order, either
 
 * with the recorded timing, scaled by ``rate`` (2.0 = twice as fast), paced
   on the steady clock; or
-* in lockstep: as fast as the subscribers take them; after each message the
-  player waits until every matched subscription has acknowledged it
-  (``wait_for_all_acked``, reliable publishers that keep all samples).
+* in lockstep (``--lockstep``): no timing, as fast as the subscribers take
+  them.  The publishers are reliable and keep all samples, so DDS flow
+  control holds a publisher back while its unacknowledged samples fill its
+  history (a subscriber that keeps all samples and does not take them stops
+  acknowledging); at the end the player waits until every subscriber has
+  acknowledged everything.  (Waiting for the acknowledgement of each single
+  message is not done: with Fast DDS in Jazzy an acknowledgement takes up to
+  a heartbeat period, and a sample acknowledged that way was seen not to
+  wake the subscriber's executor.)
 
 ``/clock`` (rosgraph_msgs/Clock): with ``clock='auto'`` (default), a bag
 that recorded ``/clock`` has it replayed like any other topic; otherwise a
@@ -66,14 +72,15 @@ class BagPlayer(Node):
     rate : float, optional
         Playback speed factor for recorded timing (default 1.0).
     lockstep : bool, optional
-        Ignore timing; publish each message once the previous one is
-        acknowledged by every subscriber (default False).
+        Ignore timing; publish as fast as DDS flow control lets the
+        subscribers take the messages (default False).
     topics : iterable of str, optional
         Replay only these topics.
     clock : {'auto', 'log_time', 'none'}, optional
         See the module docstring.
     ack_timeout : float, optional
-        Lockstep: seconds to wait for acknowledgements of one message.
+        Seconds to wait at the end until every subscriber acknowledged
+        every message.
     node_name : str, optional
     context : rclpy.context.Context, optional
     """
@@ -135,13 +142,23 @@ class BagPlayer(Node):
 
     def _publish(self, publisher, data):
         publisher.publish(data)
-        if self.lockstep and not publisher.wait_for_all_acked(self.ack_timeout):
-            self.get_logger().warn(
-                f'{publisher.topic_name}: not acknowledged within '
-                f'{self.ack_timeout.nanoseconds / 1e9:.1f} s', throttle_duration_sec=1.0)
+
+    def wait_for_acknowledgements(self):
+        """Wait until every subscriber acknowledged every message; False on timeout."""
+        publishers = list(self._topic_publishers.values())
+        if self._clock_publisher is not None:
+            publishers.append(self._clock_publisher)
+        complete = True
+        for publisher in publishers:
+            if not publisher.wait_for_all_acked(self.ack_timeout):
+                self.get_logger().warn(
+                    f'{publisher.topic_name}: not acknowledged by every subscriber within '
+                    f'{self.ack_timeout.nanoseconds / 1e9:.1f} s')
+                complete = False
+        return complete
 
     def play(self):
-        """Publish the bag once; return ``{topic: messages published}``."""
+        """Publish the bag once, then wait for acknowledgements; return ``{topic: count}``."""
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         start_wall = None
         start_log = None
@@ -160,6 +177,7 @@ class BagPlayer(Node):
                 self._publish(self._clock_publisher, clock)
             self._publish(self._topic_publishers[message.topic], message.data)
             self.published[message.topic] += 1
+        self.wait_for_acknowledgements()
         return dict(self.published)
 
 
@@ -171,7 +189,7 @@ def _parse_args(argv):
     timing.add_argument('--rate', type=float, default=1.0,
                         help='speed factor for recorded timing (default %(default)s)')
     timing.add_argument('--lockstep', action='store_true',
-                        help='as fast as the subscribers acknowledge, ignoring timing')
+                        help='ignore timing: as fast as DDS flow control lets subscribers take them')
     parser.add_argument('--topics', nargs='+', help='replay only these topics')
     parser.add_argument('--clock', choices=('auto', 'log_time', 'none'), default='auto')
     parser.add_argument('--wait-for-subscribers', type=float, default=0.0, metavar='SECONDS',

@@ -1,0 +1,119 @@
+"""Replay: a bag published back by ``sernn_replay`` reaches a subscriber unchanged and in order."""
+
+from pathlib import Path
+import sys
+import threading
+import time
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'ros_ws' / 'src' / 'sernn_experiment'))
+
+from ros_harness import wait_for  # noqa: E402
+from sernn_experiment.bag_reader import read_messages  # noqa: E402
+from sernn_experiment.bag_writer import write_to  # noqa: E402
+
+T0 = 1_765_000_000_000_000_000  # ns, the bag's first log time
+
+
+def make_bag(path, count=200, period_ns=1_000_000):
+    """Bag of three topics, ``count`` messages each (diagnostics every 10th), ``period_ns`` apart."""
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+    from rclpy.serialization import serialize_message
+    from sensor_msgs.msg import JointState
+    from std_msgs.msg import Float64MultiArray
+
+    rows = []
+    for k in range(count):
+        log = T0 + k * period_ns
+        # velocity only: serialize_message leaves > 3 bytes after the last field
+        js = JointState(name=['a', 'b'], velocity=[float(k), -float(k)])
+        rows.append(('/joint_states', 'sensor_msgs/msg/JointState', serialize_message(js),
+                     log, log - 1000))
+        rows.append(('/effort_controller/commands', 'std_msgs/msg/Float64MultiArray',
+                     serialize_message(Float64MultiArray(data=[float(k)] * 6)), log + 10, log))
+        if k % 10 == 0:
+            status = DiagnosticStatus(name='sim', message=f'step {k}')
+            rows.append(('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray',
+                         serialize_message(DiagnosticArray(status=[status])), log + 20, log))
+    write_to(path, rows)
+    return rows
+
+
+
+def message_types():
+    from diagnostic_msgs.msg import DiagnosticArray
+    from sensor_msgs.msg import JointState
+    from std_msgs.msg import Float64MultiArray
+    return {'/joint_states': JointState, '/effort_controller/commands': Float64MultiArray,
+            '/diagnostics': DiagnosticArray}
+
+
+def expected_payloads(bag):
+    out = {}
+    for message in read_messages(bag, decode=False, log_time_order=True):
+        out.setdefault(message.topic, []).append(message.data)
+    return out
+
+
+def test_lockstep_replay_gives_the_same_payloads_in_order_and_the_clock(
+        launch, test_node, tmp_path):
+    from rosgraph_msgs.msg import Clock
+
+    bag = tmp_path / 'replay_bag'
+    rows = make_bag(bag)
+    expected = expected_payloads(bag)
+    collectors = {t: test_node.collect(t, typ, depth=10_000, raw=True)
+                  for t, typ in message_types().items()}
+    clock = test_node.collect('/clock', Clock, depth=10_000)
+    player = launch('sernn_experiment', 'sernn_replay',
+                    args=[bag, '--lockstep', '--wait-for-subscribers', '20'])
+    for topic, payloads in expected.items():
+        collectors[topic].wait_for_count(len(payloads), timeout=30, what=f'{topic} messages')
+    clock.wait_for_count(len(rows), timeout=30, what='clock messages')
+    assert player.wait(timeout=20) == 0
+    for topic, payloads in expected.items():
+        assert collectors[topic].messages == payloads, f'{topic}: payloads differ'
+    stamps = [m.clock.sec * 1_000_000_000 + m.clock.nanosec for m in clock.messages]
+    assert stamps == sorted(r[3] for r in rows)
+    print(f'\nreplay (lockstep): {({t: len(p) for t, p in expected.items()})} payloads '
+          f'identical and in order; {len(stamps)} /clock messages = the log times')
+
+
+def test_timed_replay_keeps_the_recorded_spacing_scaled_by_rate(launch, test_node, tmp_path):
+    from sensor_msgs.msg import JointState
+
+    bag = tmp_path / 'timed_bag'
+    make_bag(bag, count=100, period_ns=10_000_000)  # 0.99 s of log time
+    expected = expected_payloads(bag)
+    arrivals = []
+    lock = threading.Lock()
+
+    def on_message(data):
+        with lock:
+            arrivals.append((time.monotonic(), data))
+
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    test_node.node.create_subscription(
+        JointState, '/joint_states', on_message,
+        QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE), raw=True)
+    for topic, typ in message_types().items():
+        if topic != '/joint_states':
+            test_node.collect(topic, typ, depth=1000, raw=True)
+    player = launch('sernn_experiment', 'sernn_replay',
+                    args=[bag, '--rate', '2.0', '--clock', 'none',
+                          '--wait-for-subscribers', '20'])
+    wait_for(lambda: len(arrivals) >= 100, timeout=30, what='100 joint states')
+    assert player.wait(timeout=20) == 0
+    with lock:
+        span = arrivals[-1][0] - arrivals[0][0]
+        payloads = [d for _, d in arrivals]
+    print(f'\nreplay (rate 2.0): 0.99 s of log time played in {span:.3f} s')
+    assert payloads == expected['/joint_states']
+    assert 0.45 <= span <= 2.0
+
+
+def test_player_rejects_bad_options(tmp_path):
+    from sernn_experiment.replay import _parse_args
+    with pytest.raises(SystemExit):
+        _parse_args(['bag', '--rate', '2', '--lockstep'])
