@@ -15,7 +15,8 @@ import time
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'ros_ws' / 'src' / 'sernn_experiment'))
+PACKAGE_DIR = Path(__file__).resolve().parents[1] / 'ros_ws' / 'src' / 'sernn_experiment'
+sys.path.insert(0, str(PACKAGE_DIR))
 
 from ros_harness import wait_for  # noqa: E402
 from sernn_experiment.bag_reader import bag_info, read_messages  # noqa: E402

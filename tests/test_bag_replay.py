@@ -7,7 +7,8 @@ import time
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'ros_ws' / 'src' / 'sernn_experiment'))
+PACKAGE_DIR = Path(__file__).resolve().parents[1] / 'ros_ws' / 'src' / 'sernn_experiment'
+sys.path.insert(0, str(PACKAGE_DIR))
 
 from ros_harness import wait_for  # noqa: E402
 from sernn_experiment.bag_reader import read_messages  # noqa: E402
@@ -17,7 +18,10 @@ T0 = 1_765_000_000_000_000_000  # ns, the bag's first log time
 
 
 def make_bag(path, count=200, period_ns=1_000_000):
-    """Bag of three topics, ``count`` messages each (diagnostics every 10th), ``period_ns`` apart."""
+    """Bag of three topics, ``count`` messages each (diagnostics every 10th).
+
+    Log times are ``period_ns`` apart.
+    """
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
     from rclpy.serialization import serialize_message
     from sensor_msgs.msg import JointState

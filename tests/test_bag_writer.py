@@ -17,7 +17,8 @@ import sys
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'ros_ws' / 'src' / 'sernn_experiment'))
+PACKAGE_DIR = Path(__file__).resolve().parents[1] / 'ros_ws' / 'src' / 'sernn_experiment'
+sys.path.insert(0, str(PACKAGE_DIR))
 
 from sernn_experiment.bag_reader import bag_info, read_messages  # noqa: E402
 from sernn_experiment.bag_writer import (  # noqa: E402
@@ -122,8 +123,9 @@ def samples():
     from rclpy.serialization import serialize_message
     rows = []
     for k, (topic, type_name, message) in enumerate(sample_messages()):
+        publish_time = 1_700_000_000_000_000_000 + k * 1_000_000
         rows.append((topic, type_name, message, serialize_message(message),
-                     1_700_000_000_000_000_000 + k * 1_000_000 + 17, 1_700_000_000_000_000_000 + k * 1_000_000))
+                     publish_time + 17, publish_time))
     return rows
 
 

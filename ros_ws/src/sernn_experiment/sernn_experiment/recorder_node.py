@@ -47,7 +47,7 @@ from rclpy.signals import SignalHandlerOptions
 
 from sernn_experiment.bag_writer import BagWriter, qos_profile_to_dict
 
-__all__ = ['BagRecorder', 'RecorderThread', 'main']
+__all__ = ['BagRecorder', 'RecorderThread', 'import_message_type', 'main', 'subscription_qos']
 
 
 def subscription_qos(offered_profiles):
@@ -142,7 +142,7 @@ class BagRecorder(Node):
         return [info for info in self.get_publishers_info_by_topic(topic)]
 
     def _subscribe(self, topic, type_name):
-        message_type = _import_message_type(type_name)
+        message_type = import_message_type(type_name)
         offers = self._offers(topic)
         if offers:
             self._add_to_bag(topic, type_name, offers)
@@ -215,7 +215,7 @@ class BagRecorder(Node):
         return self.bag.close()
 
 
-def _import_message_type(type_name):
+def import_message_type(type_name):
     """The Python class of ``pkg/msg/Type``."""
     import importlib
     parts = type_name.split('/')

@@ -42,7 +42,7 @@ from rclpy.time import Time
 import yaml
 
 from sernn_experiment.bag_reader import bag_info, read_messages
-from sernn_experiment.recorder_node import _import_message_type
+from sernn_experiment.recorder_node import import_message_type
 
 __all__ = ['BagPlayer', 'main']
 
@@ -110,7 +110,7 @@ class BagPlayer(Node):
         for topic in self.topics:
             entry = info['topics'][topic]
             self._topic_publishers[topic] = self.create_publisher(
-                _import_message_type(entry['type']), topic,
+                import_message_type(entry['type']), topic,
                 _publisher_qos(entry['offered_qos_profiles'], self.lockstep))
         self._clock_publisher = None
         if self._synthesize_clock:
@@ -189,7 +189,8 @@ def _parse_args(argv):
     timing.add_argument('--rate', type=float, default=1.0,
                         help='speed factor for recorded timing (default %(default)s)')
     timing.add_argument('--lockstep', action='store_true',
-                        help='ignore timing: as fast as DDS flow control lets subscribers take them')
+                        help='ignore timing: as fast as DDS flow control lets the '
+                             'subscribers take them')
     parser.add_argument('--topics', nargs='+', help='replay only these topics')
     parser.add_argument('--clock', choices=('auto', 'log_time', 'none'), default='auto')
     parser.add_argument('--wait-for-subscribers', type=float, default=0.0, metavar='SECONDS',
