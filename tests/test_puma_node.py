@@ -178,13 +178,28 @@ def test_starts_alone_with_the_default_params_file(launch, test_node):
     assert 0.0 < np.abs(states[0].velocity).max() < 1.0
 
 
+def test_position_measurement_is_published_only_when_configured(launch, test_node):
+    truth = test_node.collect('/puma/ground_truth', JointState)
+    params = dict(BASE, duration=0.05, publish_position=True, initial_position=[0.1, 0.2, 0.3])
+    states, _ = run_lockstep(launch, test_node, params, torque_sequence(5).tolist())
+    truth.wait_for_count(6, timeout=10)
+    for state, true_state in zip(states, truth.messages):
+        assert np.array_equal(state.position, true_state.position)     # no position noise
+        assert np.array_equal(state.velocity, true_state.velocity)     # no velocity noise
+    assert list(states[0].position) == [0.1, 0.2, 0.3]
+
+
 def test_lockstep_startup_timeout_publishes_state_0_without_controller(launch, test_node):
-    states = test_node.collect('/joint_states', JointState)
-    process = launch('puma_sim', 'puma_sim', params=dict(BASE, startup_timeout=1.0))
-    states.wait_for_count(1, timeout=STARTUP)
+    """No command publisher: after startup_timeout state 0 goes out anyway, then the
+    sim waits for u(0) and says so in /diagnostics (a wall-clock status while stalled)."""
+    diagnostics = test_node.collect('/diagnostics', DiagnosticArray)
+    process = launch('puma_sim', 'puma_sim',
+                     params=dict(BASE, startup_timeout=1.0, diagnostics_period=0.2))
+    wait_for(lambda: any(m.status[0].message == 'waiting for command u(0)'
+                         for m in diagnostics.messages), STARTUP, what='stall diagnostics')
     assert 'startup_timeout' in process.output()
-    with pytest.raises(TimeoutError):            # no command: lockstep waits at k = 0
-        states.wait_for_count(2, timeout=1.0)
+    stalled = [m for m in diagnostics.messages if m.status[0].message.startswith('waiting for')]
+    assert all(_diag(m)['sample'] == '0' for m in stalled)
 
 
 def test_bad_parameter_exits_non_zero_naming_it(launch):
