@@ -9,6 +9,7 @@ not synchronisation); every wait is on a predicate with a timeout.
 import json
 from pathlib import Path
 import signal
+import subprocess
 import sys
 import threading
 import time
@@ -18,7 +19,7 @@ import pytest
 PACKAGE_DIR = Path(__file__).resolve().parents[1] / 'ros_ws' / 'src' / 'sernn_experiment'
 sys.path.insert(0, str(PACKAGE_DIR))
 
-from ros_harness import wait_for  # noqa: E402
+from ros_harness import executable, wait_for  # noqa: E402
 from sernn_experiment.bag_reader import bag_info, read_messages  # noqa: E402
 from sernn_experiment.bag_writer import type_description_hash  # noqa: E402
 
@@ -200,6 +201,18 @@ def test_sigkill_leaves_a_file_readable_up_to_its_last_complete_chunk(
         assert len(indices) > 0
         assert indices == list(range(len(indices))), f'{topic}: not a prefix'
 
+    # recover: a complete copy that rosbags reads too
+    recovered = tmp_path / 'recovered_bag'
+    cli = subprocess.run(
+        [str(executable('sernn_experiment', 'sernn-experiment')), 'recover', str(bag),
+         str(recovered)], capture_output=True, text=True, timeout=60)
+    assert cli.returncode == 0, cli.stderr
+    readable = sum(len(v) for v in per_topic.values())
+    with Reader(recovered) as reader:
+        assert reader.message_count == readable
+    assert bag_info(recovered)['has_summary']
+    assert [m.data for m in read_messages(recovered)] == [m.data for m in read_messages(bag)]
+
 
 def test_recorder_thread_in_process(test_node, ros_domain, tmp_path):
     import rclpy
@@ -234,3 +247,38 @@ def test_recorder_cli_rejects_bad_arguments(argv):
     from sernn_experiment.recorder_node import _parse_args
     with pytest.raises(SystemExit):
         _parse_args(argv)
+
+
+@pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
+def test_given_type_records_a_late_publisher_and_a_signal_completes_the_bag(
+        launch, test_node, tmp_path, signum):
+    import yaml
+    from rclpy.duration import Duration
+    from std_msgs.msg import Float64MultiArray
+
+    bag = tmp_path / 'late_bag'
+    recorder = launch('sernn_experiment', 'sernn_recorder',
+                      args=['-o', bag, '--type', '/late=std_msgs/msg/Float64MultiArray',
+                            '/late', '/never_published'])
+    test_node.wait_for_subscribers('/late', timeout=20.0)
+    publishers = keep_all_publishers(
+        test_node, {'/late': (Float64MultiArray, None, None)})
+    wait_matched(publishers)
+    for k in range(100):
+        publishers['/late'].publish(Float64MultiArray(data=[float(k)]))
+    assert publishers['/late'].wait_for_all_acked(Duration(seconds=20.0))
+    recorder.process.send_signal(signum)
+    assert recorder.wait(timeout=30) == 0
+    assert stopped_counts(recorder) == {'/late': 100}
+    info = bag_info(bag)
+    assert info['has_summary'] and info['metadata_yaml']['message_count'] == 100
+    # QoS and hash taken from the graph once the publisher existed
+    assert info['topics']['/late']['topic_type_hash'] == type_description_hash(
+        'std_msgs/msg/Float64MultiArray')
+    assert 'reliability: reliable' in info['topics']['/late']['offered_qos_profiles']
+    cli = subprocess.run([str(executable('sernn_experiment', 'sernn-experiment')), 'info',
+                          str(bag)], capture_output=True, text=True, timeout=60)
+    assert cli.returncode == 0, cli.stderr
+    printed = yaml.safe_load(cli.stdout)
+    assert printed['topics']['/late']['count'] == 100
+    assert printed['topics']['/late']['type'] == 'std_msgs/msg/Float64MultiArray'

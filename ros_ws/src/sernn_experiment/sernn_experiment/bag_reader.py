@@ -176,7 +176,8 @@ def bag_info(path):
         ``truncated`` (a file ends inside a record), ``statistics`` (of the
         files' summaries, where present), ``metadata_yaml`` (or None) and
         ``topics``: ``{topic: {type, count, schema_encoding,
-        message_encoding, offered_qos_profiles, topic_type_hash}}``.
+        message_encoding, offered_qos_profiles, topic_type_hash, definition}}``
+        (``definition``: the schema text).
     """
     info = {'files': [], 'profile': None, 'library': None, 'message_count': 0,
             'start_time': None, 'end_time': None, 'chunk_count': 0, 'has_summary': True,
@@ -240,6 +241,7 @@ def _info_record(info, record, schemas, channels):
             'message_encoding': record.message_encoding,
             'offered_qos_profiles': record.metadata.get('offered_qos_profiles'),
             'topic_type_hash': record.metadata.get('topic_type_hash'),
+            'definition': schema.data.decode() if schema else '',
         })
     elif isinstance(record, Message):
         info['topics'][channels[record.channel_id].topic]['count'] += 1
@@ -258,5 +260,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     info = bag_info(args.path)
     info.pop('metadata_yaml')
+    for topic in info['topics'].values():
+        topic.pop('definition')
     print(yaml.safe_dump(info, sort_keys=False))
     return 0

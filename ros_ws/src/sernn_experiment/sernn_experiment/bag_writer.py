@@ -44,7 +44,7 @@ import yaml
 
 __all__ = [
     'BagWriter', 'DEFAULT_OFFERED_QOS', 'METADATA_VERSION', 'message_definition',
-    'offered_qos_yaml', 'qos_profile_to_dict', 'type_description_hash', 'write_to',
+    'offered_qos_yaml', 'qos_profile_to_dict', 'recover', 'type_description_hash', 'write_to',
 ]
 
 #: rosbag2 BagMetadata version written (the one of ROS 2 Jazzy).
@@ -596,6 +596,44 @@ def write_to(path, messages, topics=None, **writer_options):
         for topic, type_name, data, log_time_ns, publish_time_ns in messages:
             bag.add_topic(topic, type_name, **topics.get(topic, {}))
             bag.write(topic, data, log_time_ns, publish_time_ns)
+    finally:
+        metadata = bag.close()
+    return metadata
+
+
+def recover(path, output, **writer_options):
+    """Rewrite a bag that was never closed (e.g. SIGKILL) as a complete bag.
+
+    Every message readable from ``path`` (up to its last complete record) is
+    copied, unchanged and in file order, with the stored schemas and channel
+    metadata, into a new bag directory with a summary and ``metadata.yaml``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The damaged bag (directory or ``.mcap`` file).
+    output : str or os.PathLike
+        Bag directory to create.
+    **writer_options
+        Passed to :class:`BagWriter`.
+
+    Returns
+    -------
+    dict
+        The new bag's metadata.
+    """
+    from sernn_experiment.bag_reader import bag_info, read_messages
+    info = bag_info(path)
+    bag = BagWriter(output, **writer_options)
+    try:
+        for topic, entry in info['topics'].items():
+            offered = yaml.safe_load(entry['offered_qos_profiles'] or '') or None
+            bag.add_topic(topic, entry['type'], offered_qos_profiles=offered,
+                          type_hash=entry['topic_type_hash'] or '',
+                          definition=entry['definition'])
+        for message in read_messages(path, decode=False):
+            bag.write(message.topic, message.data, message.log_time, message.publish_time,
+                      message.sequence)
     finally:
         metadata = bag.close()
     return metadata

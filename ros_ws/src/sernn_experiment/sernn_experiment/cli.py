@@ -5,6 +5,7 @@ Subcommands::
     sernn-experiment record -o BAG_DIR TOPIC [TOPIC ...] [options]   (= sernn_recorder)
     sernn-experiment replay BAG [--rate R | --lockstep] [options]    (= sernn_replay)
     sernn-experiment info BAG                                         (topics, counts, schemas)
+    sernn-experiment recover BAG NEW_BAG_DIR        (a killed recorder's bag -> a complete bag)
 
 ROS arguments (``--ros-args ...``) are passed through to the node.
 """
@@ -32,6 +33,14 @@ def main(argv=None):
     if command == 'info':
         from sernn_experiment.bag_reader import main as info
         return info(rest)
+    if command == 'recover':
+        if len(rest) != 2:
+            print('usage: sernn-experiment recover BAG NEW_BAG_DIR', file=sys.stderr)
+            return 2
+        from sernn_experiment.bag_writer import recover
+        metadata = recover(*rest)
+        print(f"sernn-experiment: recovered {metadata['message_count']} messages into {rest[1]}")
+        return 0
     print(f'sernn-experiment: unknown command {command!r}\n{_USAGE}', file=sys.stderr)
     return 2
 
