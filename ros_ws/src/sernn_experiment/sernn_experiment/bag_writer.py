@@ -31,6 +31,7 @@ Example
 ...     bag.write('/chatter', cdr_bytes, log_time_ns, publish_time_ns)
 """
 
+import functools
 import json
 import os
 import re
@@ -130,7 +131,8 @@ def _msg_dependencies(text, package):
     return sorted(dependencies)
 
 
-def message_definition(type_name, _cache={}):
+@functools.lru_cache(maxsize=None)
+def message_definition(type_name):
     """Full ``ros2msg`` schema text of a message type, as rosbag2 writes it.
 
     The type's ``.msg`` text, then every nested type once (depth first, in
@@ -153,8 +155,6 @@ def message_definition(type_name, _cache={}):
     FileNotFoundError
         If a ``.msg`` file of the type or of a nested type is not installed.
     """
-    if type_name in _cache:
-        return _cache[type_name]
     seen = set()
 
     def append(name, depth):
@@ -169,8 +169,7 @@ def message_definition(type_name, _cache={}):
                 result += f'\n{_SEPARATOR}\nMSG: {dependency}\n' + append(dependency, depth - 1)
         return result
 
-    _cache[type_name] = definition = append(type_name, 50)
-    return definition
+    return append(type_name, 50)
 
 
 def type_description_hash(type_name):
