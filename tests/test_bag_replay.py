@@ -121,3 +121,30 @@ def test_player_rejects_bad_options(tmp_path):
     from sernn_experiment.replay import _parse_args
     with pytest.raises(SystemExit):
         _parse_args(['bag', '--rate', '2', '--lockstep'])
+
+
+def test_replay_into_the_recorder_reproduces_the_bag(launch, tmp_path):
+    from rclpy.serialization import serialize_message
+    from rosgraph_msgs.msg import Clock
+
+    source = tmp_path / 'source_bag'
+    rows = []
+    for k in range(300):
+        log = T0 + k * 1_000_000
+        clock = Clock()
+        clock.clock.sec, clock.clock.nanosec = divmod(k * 1_000_000, 1_000_000_000)
+        rows.append(('/clock', 'rosgraph_msgs/msg/Clock', serialize_message(clock), log, log))
+    bag_rows = make_bag(tmp_path / 'tmp_bag', count=300)
+    rows = sorted(rows + bag_rows, key=lambda r: r[3])
+    write_to(source, rows)
+    topics = sorted({r[0] for r in rows})
+    copy = tmp_path / 'copy_bag'
+    recorder = launch('sernn_experiment', 'sernn_recorder', args=['-o', copy, *topics])
+    player = launch('sernn_experiment', 'sernn_replay',
+                    args=[source, '--lockstep', '--wait-for-subscribers', '30'])
+    assert player.wait(timeout=60) == 0
+    recorder.stop()
+    assert recorder.returncode == 0
+    expected, got = expected_payloads(source), expected_payloads(copy)
+    print(f'\nrecord -> replay -> record: {({t: len(v) for t, v in got.items()})}')
+    assert got == expected  # a recorded /clock is replayed as it is, not synthesised
