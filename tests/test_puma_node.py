@@ -136,9 +136,10 @@ def test_malformed_commands_rejected_counted_and_last_valid_held(launch, test_no
     np.testing.assert_array_equal(states[8].effort, torques[6])     # held over k = 7
 
 
-def test_realtime_silent_controller_leads_to_safe_stop(launch, test_node):
+@pytest.mark.parametrize('safe_stop', ['brake', 'zero_torque'])
+def test_realtime_silent_controller_leads_to_safe_stop(launch, test_node, safe_stop):
     params = dict(mode='realtime', velocity_noise_variance=0.0, command_timeout=0.3,
-                  diagnostics_period=0.1, initial_position=[0.0, 0.5, 0.0])
+                  diagnostics_period=0.1, initial_position=[0.0, 0.5, 0.0], safe_stop=safe_stop)
     truth = test_node.collect('/puma/ground_truth', JointState, depth=10000)
     diagnostics = test_node.collect('/diagnostics', DiagnosticArray)
     publisher = test_node.publisher('/effort_controller/commands', Float64MultiArray)
@@ -148,7 +149,7 @@ def test_realtime_silent_controller_leads_to_safe_stop(launch, test_node):
 
     def send():
         if sending['on']:
-            publisher.publish(Float64MultiArray(data=[0.0, 0.0, 0.0]))   # zero torque: it falls
+            publisher.publish(Float64MultiArray(data=[1.0, 2.0, 0.5]))   # it falls
             sending['sent'] += 1
 
     timer = test_node.node.create_timer(0.01, send)
@@ -161,7 +162,11 @@ def test_realtime_silent_controller_leads_to_safe_stop(launch, test_node):
     count = len(truth)
     wait_for(lambda: len(truth) >= count + 5, 5, what='states after the stop')
     latest = truth.messages[-1]
-    np.testing.assert_array_equal(latest.velocity, [0.0, 0.0, 0.0])    # brakes engaged
+    np.testing.assert_array_equal(latest.effort, [0.0, 0.0, 0.0])
+    if safe_stop == 'brake':
+        np.testing.assert_array_equal(latest.velocity, [0.0, 0.0, 0.0])    # brakes engaged
+    else:
+        assert np.abs(latest.velocity).max() > 0.0                         # it keeps falling
     assert process.running()
 
 
