@@ -12,9 +12,14 @@ if [ -f "$_root/ros_ws/install/setup.bash" ]; then
     source "$_root/ros_ws/install/setup.bash"
     [ $_had_u = 1 ] && set -u
 fi
+# The packages' executables (ros2 run's lib/<pkg>/ folders) on PATH: sernn-experiment, ...
+for _lib in "$_root"/ros_ws/install/*/lib/*/; do
+    case ":$PATH:" in *":${_lib%/}:"*) ;; *) PATH="$PATH:${_lib%/}";; esac
+done
+export PATH
 export AMENT_PREFIX_PATH="${AMENT_PREFIX_PATH:+$AMENT_PREFIX_PATH:}$VIRTUAL_ENV"
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 export RMW_IMPLEMENTATION=rmw_fastrtps_cpp
 export PYTHONUNBUFFERED=1
 export SERNN_ROS_ROOT="$_root"
-unset _root _had_u
+unset _root _had_u _lib

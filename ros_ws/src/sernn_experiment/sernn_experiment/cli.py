@@ -5,6 +5,9 @@ Subcommands::
     sernn-experiment record -o BAG_DIR TOPIC [TOPIC ...] [options]   (= sernn_recorder)
     sernn-experiment replay BAG [--rate R | --lockstep] [options]    (= sernn_replay)
     sernn-experiment info BAG                                         (topics, counts, schemas)
+    sernn-experiment run SCENARIO [--out DIR] [--seed N] [--duration S] [--force]
+                                  (the closed-loop experiment over DDS, recorded, with report)
+    sernn-experiment report BAG [--out DIR]       (metrics, plots, report.md from a bag alone)
     sernn-experiment recover BAG NEW_BAG_DIR        (a killed recorder's bag -> a complete bag)
 
 ROS arguments (``--ros-args ...``) are passed through to the node.
@@ -30,6 +33,12 @@ def main(argv=None):
     if command == 'replay':
         from sernn_experiment.replay import main as replay
         return replay(['sernn-experiment replay', *rest])
+    if command == 'run':
+        from sernn_experiment.runner import main as run
+        return run(rest)
+    if command == 'report':
+        from sernn_experiment.experiment_report import main as report
+        return report(rest)
     if command == 'info':
         from sernn_experiment.bag_reader import main as info
         return info(rest)

@@ -25,6 +25,8 @@ Command line (thin; everything else is :class:`BagRecorder`)::
 
 It prints one line ``sernn_recorder: subscribed <topic> [<type>]`` per
 subscription, ``sernn_recorder: recording`` once every topic is subscribed,
+``sernn_recorder: matched <json {topic: matched publishers}>`` whenever
+those counts change,
 and at exit ``sernn_recorder: stopped <json counts>``.
 
 In a Python process, :class:`RecorderThread` runs the same node in a
@@ -113,6 +115,8 @@ class BagRecorder(Node):
         self._received = {t: 0 for t in self._wanted}
         self.bag = BagWriter(output, **writer_options)
         self._discovery_timer = self.create_timer(discovery_period, self._discover)
+        self._matched = {}
+        self._match_timer = self.create_timer(discovery_period, self._report_matches)
         self._discover()
 
     # ------------------------------------------------------------------ graph
@@ -137,6 +141,18 @@ class BagRecorder(Node):
         if all(t in self._topic_subscriptions for t in self._wanted):
             self._discovery_timer.cancel()
             print('sernn_recorder: recording', flush=True)
+
+    def _report_matches(self):
+        """Print ``sernn_recorder: matched {topic: publishers}`` whenever it changes.
+
+        A runner waits on this line before it starts the publishers' data flow:
+        a publisher that the graph shows is not necessarily matched yet.
+        """
+        matched = {topic: subscription.get_publisher_count()
+                   for topic, subscription in self._topic_subscriptions.items()}
+        if matched != self._matched:
+            self._matched = matched
+            print(f'sernn_recorder: matched {json.dumps(matched)}', flush=True)
 
     def _offers(self, topic):
         return [info for info in self.get_publishers_info_by_topic(topic)]
@@ -206,6 +222,7 @@ class BagRecorder(Node):
     def close(self):
         """Stop recording, complete the file and write metadata.yaml; return the metadata."""
         self._discovery_timer.cancel()
+        self._match_timer.cancel()
         for subscription in self._topic_subscriptions.values():
             self.destroy_subscription(subscription)
         self._topic_subscriptions.clear()

@@ -1,0 +1,291 @@
+"""Metrics, plots and ``report.md`` of one experiment, from its bag alone.
+
+:func:`load_run` turns the recorded topics into per-sample arrays (the same
+``log`` layout as :mod:`sernn_experiment.closed_loop`), aligned on the
+``/puma/ground_truth`` stamps; :func:`summarize` computes the metrics of
+:mod:`sernn_experiment.metrics` plus per-joint RMS errors;
+:func:`write_plots` and :func:`write_report` make the PNGs and the Markdown.
+The scenario (for the torque limits and the payload time) is read from the
+bag directory's ``metadata.yaml`` (``custom_data.sernn_scenario``), where the
+runner puts it.
+"""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from sernn_experiment.bag_reader import read_messages, read_metadata_yaml
+from sernn_experiment.metrics import compute_metrics
+
+SCENARIO_KEY = 'sernn_scenario'
+
+
+def _stamp_ns(msg):
+    return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+
+
+def load_run(bag):
+    """Per-sample arrays of a recorded run.
+
+    Returns
+    -------
+    dict
+        ``t`` (K,); ``q``, ``qd`` (true, from /puma/ground_truth), ``ydot`` and
+        ``applied`` (/joint_states), ``Y`` (controller's integrated position),
+        ``u`` (command), ``q_d``, ``qd_d`` (reference), ``E_o``, ``yhat``,
+        ``gamma``, ``trace`` (identifier), each (K, P), NaN where a topic had
+        no message for a sample; ``counts``: messages per topic.
+    """
+    by_topic = {}
+    for record in read_messages(bag):
+        by_topic.setdefault(record.topic, []).append(record.message)
+    truth = by_topic.get('/puma/ground_truth', [])
+    if not truth:
+        raise ValueError(f'{bag}: no /puma/ground_truth messages: not an experiment bag')
+    stamps = np.array([_stamp_ns(m) for m in truth])
+    order = np.argsort(stamps, kind='stable')
+    stamps = stamps[order]
+    index = {int(s): i for i, s in enumerate(stamps)}
+    K, P = len(stamps), len(truth[0].position)
+    log = {name: np.full((K, P), np.nan) for name in
+           ('q', 'qd', 'ydot', 'applied', 'Y', 'u', 'q_d', 'qd_d', 'E_o', 'yhat', 'gamma',
+            'trace')}
+    log['t'] = (stamps - stamps[0]) / 1e9
+    log['sample_time'] = float(np.median(np.diff(stamps))) / 1e9 if K > 1 else float('nan')
+
+    def fill(topic, fields):
+        for msg in by_topic.get(topic, []):
+            i = index.get(_stamp_ns(msg))
+            if i is None:
+                continue
+            for name, attribute in fields:
+                values = getattr(msg, attribute)
+                if len(values) == P:
+                    log[name][i] = values
+
+    fill('/puma/ground_truth', (('q', 'position'), ('qd', 'velocity')))
+    fill('/joint_states', (('ydot', 'velocity'), ('applied', 'effort')))
+    fill('/loq_controller/state_estimate', (('Y', 'position'), ('u', 'effort')))
+    fill('/loq_controller/reference', (('q_d', 'position'), ('qd_d', 'velocity')))
+    # /sernn/prediction stamped k holds yhat(k+1)
+    for msg in by_topic.get('/sernn/prediction', []):
+        i = index.get(_stamp_ns(msg))
+        if i is not None and i + 1 < K and len(msg.velocity) == P:
+            log['yhat'][i + 1] = msg.velocity
+    from sernn_ident.weight_snapshot import SnapshotError, decode_snapshot
+    for msg in by_topic.get('/sernn/weights', []):
+        try:
+            snapshot = decode_snapshot(msg)
+        except SnapshotError:
+            continue
+        i = index.get(snapshot.stamp_ns)
+        if i is None:
+            continue
+        for name, block in (('E_o', 'E_o'), ('gamma', 'forgetting_output'),
+                            ('trace', 'covariance_trace_output')):
+            if block in snapshot.matrices and snapshot[block].size == P:
+                log[name][i] = snapshot[block].ravel()
+    log['counts'] = {topic: len(messages) for topic, messages in by_topic.items()}
+    return log
+
+
+def scenario_of(bag):
+    """The scenario mapping the runner stored with the bag, or None."""
+    try:
+        metadata = read_metadata_yaml(bag)
+    except (OSError, ValueError):
+        return None
+    if not metadata:
+        return None
+    info = metadata.get('rosbag2_bagfile_information', metadata)
+    custom = info.get('custom_data') or {}
+    text = custom.get(SCENARIO_KEY)
+    return yaml.safe_load(text) if text else None
+
+
+def _rms_per_joint(x):
+    with np.errstate(invalid='ignore'):
+        return np.sqrt(np.nanmean(np.asarray(x) ** 2, axis=0))
+
+
+def summarize(log, torque_limit, pickup_time=None, settle_time=0.5):
+    """Metrics of :mod:`sernn_experiment.metrics` plus per-joint RMS after ``settle_time``."""
+    complete = ~np.any(np.isnan(log['u']), axis=1) & ~np.any(np.isnan(log['Y']), axis=1)
+    K = int(np.count_nonzero(complete))
+    cut = {name: value[:K] for name, value in log.items() if isinstance(value, np.ndarray)}
+    Ts = log['sample_time']
+    metrics = compute_metrics(cut, Ts, np.asarray(torque_limit, dtype=float),
+                              pickup_time=pickup_time)
+    after = cut['t'] >= settle_time
+    per_joint = {
+        'rms_true_position': _rms_per_joint(cut['q'][after] - cut['q_d'][after]),
+        'rms_estimated_position': _rms_per_joint(cut['Y'][after] - cut['q_d'][after]),
+        'rms_true_velocity': _rms_per_joint(cut['qd'][after] - cut['qd_d'][after]),
+        'dead_reckoning_floor': _rms_per_joint(cut['Y'][after] - cut['q'][after]),
+        'max_true_position_error': np.nanmax(np.abs(cut['q'] - cut['q_d']), axis=0),
+    }
+    metrics['per_joint'] = {k: [float(x) for x in v] for k, v in per_joint.items()}
+    metrics['samples'] = K
+    metrics['sample_time'] = Ts
+    return {k: _plain(v) for k, v in metrics.items()}
+
+
+def _plain(value):
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    return value
+
+
+def write_plots(log, directory, title=''):
+    """Tracking, errors, torques, identification; return the PNG paths."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    t = log['t']
+    P = log['q'].shape[1]
+    paths = []
+
+    def save(fig, name):
+        fig.suptitle(f'{title}: {name.replace("_", " ")}' if title else name)
+        fig.tight_layout()
+        path = directory / f'{name}.png'
+        fig.savefig(path, dpi=90)
+        plt.close(fig)
+        paths.append(path)
+
+    fig, axes = plt.subplots(P, 2, figsize=(11, 2.6 * P), sharex=True, squeeze=False)
+    for j in range(P):
+        ax = axes[j][0]
+        ax.plot(t, log['q_d'][:, j], 'k--', lw=1, label='reference')
+        ax.plot(t, log['q'][:, j], lw=1, label='true')
+        ax.plot(t, log['Y'][:, j], lw=0.8, alpha=0.8, label='integrated (controller)')
+        ax.set_ylabel(f'joint {j + 1} position [rad]')
+        ax = axes[j][1]
+        ax.plot(t, log['qd_d'][:, j], 'k--', lw=1, label='reference')
+        ax.plot(t, log['ydot'][:, j], lw=0.5, alpha=0.5, label='measured')
+        ax.plot(t, log['qd'][:, j], lw=1, label='true')
+        ax.set_ylabel(f'joint {j + 1} velocity [rad/s]')
+    axes[0][0].legend(fontsize=7)
+    axes[0][1].legend(fontsize=7)
+    axes[-1][0].set_xlabel('t [s]')
+    axes[-1][1].set_xlabel('t [s]')
+    save(fig, 'tracking')
+
+    fig, axes = plt.subplots(3, 1, figsize=(11, 7), sharex=True)
+    for j in range(P):
+        axes[0].plot(t, log['q'][:, j] - log['q_d'][:, j], lw=1, label=f'joint {j + 1}')
+        axes[1].plot(t, log['Y'][:, j] - log['q_d'][:, j], lw=1)
+        axes[2].plot(t, log['Y'][:, j] - log['q'][:, j], lw=1)
+    axes[0].set_ylabel('true q - q_d [rad]')
+    axes[1].set_ylabel('integrated Y - q_d [rad]')
+    axes[2].set_ylabel('Y - q (dead reckoning) [rad]')
+    axes[2].set_xlabel('t [s]')
+    axes[0].legend(fontsize=7)
+    save(fig, 'errors')
+
+    fig, axes = plt.subplots(2, 1, figsize=(11, 5), sharex=True)
+    for j in range(P):
+        axes[0].plot(t, log['u'][:, j], lw=0.8, label=f'joint {j + 1}')
+        axes[1].plot(t, log['E_o'][:, j], lw=0.6)
+    axes[0].set_ylabel('torque command [N m]')
+    axes[1].set_ylabel('prediction error E_o [rad/s]')
+    axes[1].set_xlabel('t [s]')
+    axes[0].legend(fontsize=7)
+    save(fig, 'torque_and_identification')
+
+    fig, axes = plt.subplots(2, 1, figsize=(11, 5), sharex=True)
+    for j in range(P):
+        axes[0].plot(t, log['gamma'][:, j], lw=0.8, label=f'output neuron {j + 1}')
+        axes[1].semilogy(t, log['trace'][:, j], lw=0.8)
+    axes[0].set_ylabel('forgetting factor')
+    axes[1].set_ylabel('trace P')
+    axes[1].set_xlabel('t [s]')
+    axes[0].legend(fontsize=7)
+    save(fig, 'forgetting_and_covariance')
+    return paths
+
+
+def write_report(summary, plots, directory):
+    """``report.md``: the headline numbers and the plots."""
+    directory = Path(directory)
+    m = summary['metrics']
+    lines = [f"# Experiment `{summary['scenario']['name']}` (seed {summary['scenario']['seed']})",
+             '', summary['scenario'].get('description', ''), '',
+             f"Duration {summary['scenario']['duration']} s sim time, "
+             f"{m['samples']} samples of {m['sample_time']} s. "
+             f"Diverged: **{m['diverged']}**. Torque saturation fraction: "
+             f"{m['saturation_fraction']:.3f}.", '',
+             '| after 0.5 s, RMS | all joints | per joint |', '|---|---|---|']
+    for key, label in (('rms_true_position', 'true position error [rad]'),
+                       ('rms_estimated_position', 'integrated position error [rad]'),
+                       ('rms_true_velocity', 'true velocity error [rad/s]'),
+                       ('dead_reckoning_floor', 'dead-reckoning floor [rad]')):
+        per = ', '.join(f'{v:.4f}' for v in m['per_joint'][key])
+        lines.append(f'| {label} | {m[key]:.4f} | {per} |')
+    lines += ['', f"Time to first reach 0.05 rad: {m['time_to_reach']} s; torque RMS "
+              f"{m['torque_rms']:.2f} N m; payload compensation time "
+              f"{m.get('payload_compensation_time')} s.", '',
+              '| topic | published | recorded |', '|---|---|---|']
+    for topic, row in sorted(summary['messages'].items()):
+        lines.append(f"| `{topic}` | {row.get('published', 'n/a')} | {row['recorded']} |")
+    lines.append('')
+    for path in plots:
+        lines += [f'![{Path(path).stem}]({Path(path).relative_to(directory)})', '']
+    (directory / 'report.md').write_text('\n'.join(lines))
+    return directory / 'report.md'
+
+
+def report_from_bag(bag, directory=None, published=None):
+    """Recompute metrics, plots and report of a recorded experiment; return the summary."""
+    bag = Path(bag)
+    directory = Path(directory) if directory else (bag.parent if bag.is_dir() else bag.parent)
+    scenario = scenario_of(bag) or {}
+    log = load_run(bag)
+    sim = scenario.get('sim', {})
+    torque_limit = sim.get('effort_limit') or [97.6, 186.4, 89.4]
+    pickup = sim.get('payload_pickup_time', 3.0) if sim.get('payload_mass', 0.0) > 0 else None
+    metrics = summarize(log, torque_limit, pickup_time=pickup)
+    messages = {topic: {'recorded': count} for topic, count in log['counts'].items()}
+    for topic, count in (published or {}).items():
+        messages.setdefault(topic, {'recorded': 0})['published'] = count
+    summary = {'scenario': {k: scenario.get(k) for k in ('name', 'seed', 'duration',
+                                                         'description')},
+               'metrics': metrics, 'messages': messages}
+    summary['scenario']['name'] = summary['scenario']['name'] or bag.stem
+    plots = write_plots(log, directory / 'plots', title=summary['scenario']['name'])
+    write_report(summary, plots, directory)
+    return summary
+
+
+def main(argv=None):
+    """``sernn-experiment report BAG [--out DIR]``."""
+    import argparse
+    parser = argparse.ArgumentParser(prog='sernn-experiment report',
+                                     description='Metrics, plots and report.md from a bag.')
+    parser.add_argument('bag')
+    parser.add_argument('--out', help='folder for summary.json, plots/, report.md '
+                        "(default: the bag's parent folder)")
+    args = parser.parse_args(argv)
+    out = Path(args.out) if args.out else Path(args.bag).resolve().parent
+    out.mkdir(parents=True, exist_ok=True)
+    previous = out / 'summary.json'
+    published = {}
+    if previous.exists():   # keep the runner's publication counts and scenario
+        old = json.loads(previous.read_text())
+        published = {t: row['published'] for t, row in old.get('messages', {}).items()
+                     if 'published' in row}
+    summary = report_from_bag(args.bag, out, published=published)
+    (out / 'summary.json').write_text(json.dumps(summary, indent=1))
+    print(f'report: {out / "report.md"}\nsummary: {out / "summary.json"}')
+    return 0
