@@ -31,3 +31,4 @@ puma_sim:
     min_state_subscribers: 1        # lockstep: wait for this many /joint_states subscribers
     startup_timeout: 20.0           # lockstep: [s] wall, then state 0 anyway; 0 = wait forever
     diagnostics_period: 1.0         # [s] (realtime: wall, lockstep: sim time)
+    statistics_file: ''           # if set: messages published per topic, JSON, written at exit

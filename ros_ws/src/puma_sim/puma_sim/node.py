@@ -66,6 +66,7 @@ with status 2 and a message naming parameter, value and what is allowed).
 At run time only the noise variances may change; other changes are refused.
 """
 
+import json
 import sys
 import time
 
@@ -116,6 +117,11 @@ class PumaSimNode(Node):
     def __init__(self):
         super().__init__('puma_sim')
         self.config = self._declare_and_validate()
+        self.statistics_file = self.declare_parameter(
+            'statistics_file', '', ParameterDescriptor(
+                description='if set, messages published per topic are written there (JSON) '
+                            'at exit', read_only=True)).value
+        self.published = {}
         self.sim = ArmSimulator(self.config)
         self.done = Future()
         self._Ts_ns = int(round(self.config.sample_time * 1e9))
@@ -315,9 +321,21 @@ class PumaSimNode(Node):
         truth.position = sim.q.tolist()
         truth.velocity = sim.qd.tolist()
         truth.effort = effort
-        self.clock_pub.publish(Clock(clock=stamp))
-        self.truth_pub.publish(truth)
-        self.state_pub.publish(measured)
+        self._publish(self.clock_pub, '/clock', Clock(clock=stamp))
+        self._publish(self.truth_pub, '/puma/ground_truth', truth)
+        self._publish(self.state_pub, '/joint_states', measured)
+
+    def _publish(self, publisher, topic, msg):
+        publisher.publish(msg)
+        self.published[topic] = self.published.get(topic, 0) + 1
+
+    def write_statistics(self):
+        """Messages published per topic, to ``statistics_file`` (JSON), if set."""
+        if self.statistics_file:
+            with open(self.statistics_file, 'w') as stream:
+                json.dump({'node': 'puma_sim', 'published': self.published,
+                           'samples': self.sim.k, 'rejected_commands': self.rejected_commands},
+                          stream, indent=1)
 
     def _diag_tick(self):
         # realtime: every period; lockstep: only while the sim makes no progress
@@ -361,7 +379,7 @@ class PumaSimNode(Node):
         array = DiagnosticArray()
         array.header.stamp = self._stamp()
         array.status = [status]
-        self.diag_pub.publish(array)
+        self._publish(self.diag_pub, '/diagnostics', array)
 
 
 def main(args=None):
@@ -384,6 +402,7 @@ def main(args=None):
     finally:
         executor.shutdown()
         if node is not None:
+            node.write_statistics()
             node.destroy_node()
         rclpy.try_shutdown()
     return code

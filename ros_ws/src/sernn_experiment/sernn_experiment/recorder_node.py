@@ -129,6 +129,10 @@ class BagRecorder(Node):
         for topic in missing:
             type_name = self._given_types.get(topic)
             if type_name is None:
+                if not self.get_publishers_info_by_topic(topic):
+                    # Only subscribers so far: wait for a publisher, whose offered
+                    # QoS (durability) the subscription must take.
+                    continue
                 names = graph.get(topic, [])
                 if len(names) > 1:
                     self.get_logger().warn(

@@ -255,7 +255,8 @@ def run_experiment(scenario, out, force=False, stream=sys.stdout):
     _store_scenario(out / 'bag', scenario)
     published = {}
     for stats in (out / 'statistics').glob('*.json'):
-        published.update(json.loads(stats.read_text()).get('published', {}))
+        for topic, count in json.loads(stats.read_text()).get('published', {}).items():
+            published[topic] = published.get(topic, 0) + count   # /diagnostics: 3 nodes
     say('[experiment] computing metrics and plots from the bag')
     summary = report_from_bag(out / 'bag', out, published=published)
     summary['scenario'] = dict(scenario.to_dict(), **summary['scenario'])

@@ -119,7 +119,9 @@ class SernnIdentNode(Node):
         self.published = {}
         self._rate_start = (time.monotonic(), 0)
 
-        qos = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST,
+        # Keep all: a replay "as fast as the subscribers take them" must not
+        # overrun the identifier (DDS flow control holds the player back).
+        qos = QoSProfile(depth=100, history=HistoryPolicy.KEEP_ALL,
                          reliability=ReliabilityPolicy.RELIABLE)
         self.weights_pub = self.create_publisher(Float64MultiArray, '/sernn/weights', qos)
         self.prediction_pub = self.create_publisher(JointState, '/sernn/prediction', qos)
@@ -130,7 +132,7 @@ class SernnIdentNode(Node):
         self.references = OrderedDict()  # stamp_ns -> desired velocity y_des
         self.missing_references = 0
         if self.needs_reference:
-            reference_qos = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST,
+            reference_qos = QoSProfile(depth=100, history=HistoryPolicy.KEEP_ALL,
                                        reliability=ReliabilityPolicy.RELIABLE,
                                        durability=DurabilityPolicy.TRANSIENT_LOCAL)
             self.create_subscription(JointState, '/loq_controller/reference',
