@@ -103,6 +103,8 @@ def test_records_every_message_at_1khz_and_sigint_completes_the_file(
         launch, test_node, tmp_path):
     from rclpy.duration import Duration
     from rosbags.rosbag2 import Reader
+    from rosbags.typesys import get_types_from_msg, get_typestore, Stores
+    from test_bag_writer import rosbags_decode
 
     topics = make_topics()
     publishers = keep_all_publishers(test_node, topics)
@@ -126,8 +128,19 @@ def test_records_every_message_at_1khz_and_sigint_completes_the_file(
     for message in read_messages(bag):
         per_topic[message.topic].append(index_of(message.topic, message.message))
         log_before_publish += message.log_time < message.publish_time
+    # second reader: rosbags, with a type store built from the bag's schemas
+    typestore = get_typestore(Stores.EMPTY)
+    rosbags_indices = {t: [] for t in topics}
+    padded = {}
     with Reader(bag) as reader:
         rosbags_counts = {t: info.msgcount for t, info in reader.topics.items()}
+        for connection in reader.connections:
+            typestore.register(get_types_from_msg(connection.msgdef.data, connection.msgtype))
+        for connection, _, raw in reader.messages():
+            decoded, after = rosbags_decode(typestore, raw, connection.msgtype)
+            rosbags_indices[connection.topic].append(index_of(connection.topic, decoded))
+            if after > 3:
+                padded[connection.topic] = padded.get(connection.topic, 0) + 1
     yaml_counts = {t['topic_metadata']['name']: t['message_count']
                    for t in metadata['metadata_yaml']['topics_with_message_count']}
 
@@ -137,6 +150,7 @@ def test_records_every_message_at_1khz_and_sigint_completes_the_file(
     print(f'  recorder says {counts}')
     print(f'  metadata.yaml {yaml_counts}; rosbags {rosbags_counts}; '
           f'chunks {metadata["chunk_count"]}')
+    print(f'  rosbags: payloads with > 3 bytes after the last field (as received): {padded}')
 
     expected = {t: published for t in topics}
     assert counts == expected
@@ -144,6 +158,7 @@ def test_records_every_message_at_1khz_and_sigint_completes_the_file(
     assert rosbags_counts == expected
     for topic, indices in per_topic.items():
         assert indices == list(range(published)), f'{topic}: lost, duplicated or reordered'
+    assert rosbags_indices == per_topic
     assert log_before_publish == 0, 'log (receive) time before publish (send) time'
     # SIGINT: complete file, summary, metadata.yaml
     assert metadata['has_summary'] and not metadata['truncated']
