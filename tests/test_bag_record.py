@@ -297,3 +297,15 @@ def test_given_type_records_a_late_publisher_and_a_signal_completes_the_bag(
     printed = yaml.safe_load(cli.stdout)
     assert printed['topics']['/late']['count'] == 100
     assert printed['topics']['/late']['type'] == 'std_msgs/msg/Float64MultiArray'
+
+
+def test_recorder_command_for_a_runner_round_trips(tmp_path):
+    from sernn_experiment.recorder_node import _parse_args, recorder_command
+    command = recorder_command(tmp_path / 'bag', ['/joint_states', '/clock'],
+                               types={'/clock': 'rosgraph_msgs/msg/Clock'}, flush_period=0.5)
+    assert Path(command[0]) == executable('sernn_experiment', 'sernn_recorder')
+    args = _parse_args(command[1:])
+    assert args.output == str(tmp_path / 'bag')
+    assert args.topics == ['/joint_states', '/clock']
+    assert args.types == {'/clock': 'rosgraph_msgs/msg/Clock'}
+    assert args.flush_period == 0.5

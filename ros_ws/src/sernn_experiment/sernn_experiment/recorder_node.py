@@ -36,6 +36,7 @@ background executor (``start()``, ``wait_until_subscribed()``, ``stop()``).
 import argparse
 import functools
 import json
+import os
 import signal
 import sys
 import threading
@@ -49,7 +50,8 @@ from rclpy.signals import SignalHandlerOptions
 
 from sernn_experiment.bag_writer import BagWriter, qos_profile_to_dict
 
-__all__ = ['BagRecorder', 'RecorderThread', 'import_message_type', 'main', 'subscription_qos']
+__all__ = ['BagRecorder', 'RecorderThread', 'import_message_type', 'main', 'recorder_command',
+           'subscription_qos']
 
 
 def subscription_qos(offered_profiles):
@@ -310,6 +312,42 @@ class RecorderThread:
     def __exit__(self, *exc_info):
         if self.metadata is None:
             self.stop()
+
+
+def recorder_command(output, topics, types=None, chunk_size=None, compression=None,
+                     flush_period=None, node_name=None):
+    """The command line that starts ``sernn_recorder`` as a subprocess.
+
+    For a runner: start it with :class:`subprocess.Popen` (in the experiment's
+    environment: ROS_DOMAIN_ID, ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST), wait
+    for the line ``sernn_recorder: recording`` (or for a subscriber on each
+    topic), run the experiment, then send SIGINT and wait for exit code 0.
+
+    Parameters
+    ----------
+    output : str or os.PathLike
+        Bag directory to create.
+    topics : sequence of str
+    types : dict of str to str, optional
+        ``{topic: 'pkg/msg/Type'}``.
+    chunk_size, compression, flush_period, node_name : optional
+        As the command-line options of the same names.
+
+    Returns
+    -------
+    list of str
+    """
+    from ament_index_python.packages import get_package_prefix
+    executable = os.path.join(
+        get_package_prefix('sernn_experiment'), 'lib', 'sernn_experiment', 'sernn_recorder')
+    command = [executable, '-o', str(output)]
+    for topic, type_name in (types or {}).items():
+        command += ['--type', f'{topic}={type_name}']
+    for flag, value in (('--chunk-size', chunk_size), ('--compression', compression),
+                        ('--flush-period', flush_period), ('--node-name', node_name)):
+        if value is not None:
+            command += [flag, str(value)]
+    return command + [str(t) for t in topics]
 
 
 def _parse_args(argv):
