@@ -10,7 +10,8 @@
        readings of the MRLS term (error posterior/prior, scale), on random seeds;
     4. ``summary.json`` and ``report.md`` in DIR.
 ``sernn-bench sensitivity [--seeds A:B] [--presets a,b] [--out DIR]``
-    success rates against the activation slope a, saturation b and p0.
+    success rates against the activation slope a, saturation b, p0, the
+    hidden teaching-signal damping and the linearisation.
 ``sernn-bench timing [--steps N]``
     median time per online step (single layer P = 3, two-layer plant-5 net).
 """
@@ -320,14 +321,16 @@ def _report(summary):
 
 
 def sensitivity(args):
-    """Success rate of a preset against the activation constants a, b and p0 (random seeds)."""
+    """Success rate of presets against a, b, p0, the teaching damping and the linearisation."""
     seeds = _seeds(args.seeds)
     data = {p: benchmark_data(p) for p in PLANTS}
     rows = []
     for preset in args.presets.split(','):
         base = load_preset(preset)
         for key, values in (('activation_a', (0.5, 1.0, 2.0)), ('activation_b', (2.0, 3.0, 5.0)),
-                            ('p0', (10.0, 100.0, 1000.0))):
+                            ('p0', (10.0, 100.0, 1000.0)),
+                            ('teaching_damping', (0.0, 1e-3, 1e-2, 3e-2, 1e-1)),
+                            ('linearisation', ('linear_observation', 'taylor'))):
             for v in values:
                 row = _sweep(base.replace(**{key: v}), seeds, data)
                 row.update(preset=preset, option=key, value=v)
@@ -381,7 +384,8 @@ def main(argv=None):
     rp.add_argument('--ablation-seeds', type=int, default=None,
                     help='seeds per plant in the ablation (default 10, --quick 3)')
     rp.add_argument('--no-figures', action='store_true')
-    sp = sub.add_parser('sensitivity', help='success rate against a, b, p0')
+    sp = sub.add_parser('sensitivity', help='success rate against a, b, p0, teaching damping, '
+                        'linearisation')
     sp.add_argument('--seeds', default='0:10')
     sp.add_argument('--presets', default='recommended,thesis_proposed')
     sp.add_argument('--out', default=None)
