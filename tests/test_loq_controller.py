@@ -154,7 +154,8 @@ def test_startup_uses_the_safe_law_then_hands_over_blended():
 
 
 def test_supervisor_falls_back_on_implausible_torque():
-    cfg = ControllerConfig.from_dict({'startup': False, 'supervisor_samples': 2, 'R': 0.0})
+    cfg = ControllerConfig.from_dict({'startup': False, 'supervisor_samples': 2, 'R': 0.0,
+                                      'dither_amplitude': 0.0})
     ctrl = LoqController(cfg, _sine_reference())
     snap = {'A': np.eye(3), 'B': 1e-9 * np.eye(3), 'C': np.zeros((3, 3)), 'E_o': np.zeros(3)}
     for k in range(5):

@@ -104,7 +104,12 @@ class ControllerConfig:
     supervisor_hold_time : float
         Least time in fallback before a new hand-over [s].
     torque_rate_limit : float
-        Max |dU/dt| per joint [N m/s]; 0 = off.
+        Max |dU/dt| per joint [N m/s] while the LOQ torque has a share
+        (alpha > 0; the safe law is never rate limited); 0 = off.
+    weight_filter_time : float
+        Time constant [s] of a first-order low-pass on the snapshot's A, B,
+        C before the law uses them (damps jumps of the estimate, e.g. at
+        covariance resets); 0 = off (thesis: the latest weights).
     b_min_singular_ratio : float
         Floor the singular values of B at this fraction of the largest
         before the law uses it (projection away from singular); 0 = off.
@@ -150,8 +155,9 @@ class ControllerConfig:
     supervisor_position_error: float = 0.3
     supervisor_hold_time: float = 0.3
     torque_rate_limit: float = 0.0
+    weight_filter_time: float = 0.0
     b_min_singular_ratio: float = 0.01
-    dither_amplitude: list = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    dither_amplitude: list = dataclasses.field(default_factory=lambda: [2.0, 4.0, 0.2])
     dither_time: float = 0.0
     dither_seed: int = 0
 
@@ -207,7 +213,7 @@ class ControllerConfig:
         for key in ('clip_torque', 'startup', 'supervisor'):
             check(key, lambda v: isinstance(v, bool), 'true or false')
         for key in ('pd_integral_limit', 'startup_min_time', 'blend_time', 'supervisor_hold_time',
-                    'torque_rate_limit', 'dither_time'):
+                    'torque_rate_limit', 'dither_time', 'weight_filter_time'):
             check(key, non_negative, 'a number >= 0')
         for key in ('startup_error_threshold', 'error_window', 'supervisor_torque_ratio',
                     'supervisor_error_threshold', 'supervisor_position_error'):
@@ -268,7 +274,7 @@ PRESETS = {
     'default': {},
     'thesis': {
         'startup': False, 'supervisor': False, 'clip_torque': False,
-        'torque_rate_limit': 0.0, 'b_min_singular_ratio': 0.0,
+        'torque_rate_limit': 0.0, 'b_min_singular_ratio': 0.0, 'weight_filter_time': 0.0,
         'dither_amplitude': 0.0, 'reference_prediction': 'euler',
         'position_observation': 'ginv', 'effort_weight': 'absolute', 'velocity_blend': 1.0,
     },
@@ -313,6 +319,7 @@ class LoqController:
         self._rng = np.random.default_rng(cfg.dither_seed)
         self.set_weights(Q=cfg.Q, R=cfg.R, rho=cfg.rho)
         self._u_prev = np.zeros(cfg.n_joints)
+        self._weights_filtered = None
         self._k_expected = 0
         self.nonfinite_count = 0
         self.missing_snapshot_count = 0
@@ -401,7 +408,7 @@ class LoqController:
                 # persistently exciting dither, N(0, sigma_d^2) per joint
                 u = u + self._rng.standard_normal(cfg.n_joints) * np.asarray(
                     cfg.dither_amplitude)
-        u = self._finish(u)
+        u = self._finish(u, rate_limit=cfg.mode == 'loq' and info.get('alpha', 0.0) > 0.0)
         info['u'] = u
         self.last = info
         return u
@@ -417,6 +424,15 @@ class LoqController:
         B = np.asarray(snapshot['B'], dtype=float)
         C = np.asarray(snapshot['C'], dtype=float)
         E_o = np.asarray(snapshot['E_o'], dtype=float).reshape(-1)
+        if cfg.weight_filter_time > 0.0:
+            lam = min(1.0, cfg.Ts / cfg.weight_filter_time)
+            if self._weights_filtered is None:
+                self._weights_filtered = [A.copy(), B.copy(), C.copy()]
+            else:
+                # W_f(k) = W_f(k-1) + lam (W(k) - W_f(k-1)),  lam = Ts / tau
+                for W_f, W in zip(self._weights_filtered, (A, B, C)):
+                    W_f += lam * (W - W_f)
+            A, B, C = (W.copy() for W in self._weights_filtered)
         if cfg.b_min_singular_ratio > 0.0:
             # B <- U diag(max(s, ratio s_max)) V^T   (projection away from singular)
             U_, s, Vt = np.linalg.svd(B)
@@ -442,13 +458,13 @@ class LoqController:
             u_loq = loq_control(B, self.Q, R, r)
         return u_loq, E_o
 
-    def _finish(self, u):
-        """Non-finite guard, torque-rate limit, actuator clip."""
+    def _finish(self, u, rate_limit):
+        """Non-finite guard, torque-rate limit (if ``rate_limit``), actuator clip."""
         cfg = self.cfg
         if not np.all(np.isfinite(u)):
             self.nonfinite_count += 1
             u = np.where(np.isfinite(u), u, 0.0)
-        if cfg.torque_rate_limit > 0.0 and self._k_expected > 1:
+        if rate_limit and cfg.torque_rate_limit > 0.0 and self._k_expected > 1:
             # |U(k) - U(k-1)| <= rate_limit Ts
             step = cfg.torque_rate_limit * cfg.Ts
             u = np.clip(u, self._u_prev - step, self._u_prev + step)
