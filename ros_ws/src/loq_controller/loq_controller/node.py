@@ -80,7 +80,7 @@ NODE_PARAMETERS = (
                   'reads (payload events included)'),
     ParameterSpec('statistics_file', '',
                   'if set, messages published per topic are written there (JSON) at exit'),
-    ParameterSpec('diagnostics_period', 1.0, 'period of /diagnostics [s, wall clock]',
+    ParameterSpec('diagnostics_period', 1.0, 'period of /diagnostics [s, node clock: sim time with use_sim_time]',
                   low=0.01, high=3600.0),
 )
 
@@ -181,8 +181,8 @@ class LoqControllerNode(Node):
         self.create_subscription(Float64MultiArray, '/sernn/weights', self.on_weights,
                                  LOCKSTEP_QOS)
         self.create_timer(0.005, self.on_timeout_check, clock=self.wall)
-        self.create_timer(self.params['diagnostics_period'], self.publish_diagnostics,
-                          clock=self.wall)
+        # On the node clock: with use_sim_time, diagnostics follow the simulation.
+        self.create_timer(self.params['diagnostics_period'], self.publish_diagnostics)
         self._rate_start = (time.monotonic(), 0)
         self._publish_reference(0, 0)
 

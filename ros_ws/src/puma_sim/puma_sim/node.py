@@ -235,10 +235,20 @@ class PumaSimNode(Node):
 
     # --- stepping -------------------------------------------------------
 
+    def _subscribers_matched(self):
+        """Every subscriber the graph shows is matched on every topic of the sim.
+
+        (A recorder's too: nothing the sim publishes from then on is lost.)
+        """
+        return all(
+            publisher.get_subscription_count() >= self.count_subscribers(publisher.topic_name)
+            for publisher in (self.state_pub, self.truth_pub, self.clock_pub, self.diag_pub))
+
     def _lockstep_startup(self):
         subscribers = self.state_pub.get_subscription_count()
-        commanders = self.count_publishers(self.command_sub.topic_name)
-        ready = subscribers >= self.config.min_state_subscribers and commanders >= 1
+        commanders = self.command_sub.get_publisher_count()
+        ready = (subscribers >= self.config.min_state_subscribers and commanders >= 1
+                 and self._subscribers_matched())
         waited = time.monotonic() - self._start_wall
         if not ready and not (0 < self.config.startup_timeout < waited):
             return
@@ -292,7 +302,7 @@ class PumaSimNode(Node):
 
     def _finish(self, code):
         self._publish_diagnostics()
-        for publisher in (self.state_pub, self.truth_pub):
+        for publisher in (self.state_pub, self.truth_pub, self.diag_pub):
             publisher.wait_for_all_acked(Duration(seconds=2.0))
         if not self.done.done():
             self.done.set_result(code)
@@ -343,6 +353,15 @@ class PumaSimNode(Node):
         # diagnostics_period of sim time, so that equal runs give equal messages
         stalled = self.sim.k == self._k_at_timer
         self._k_at_timer = self.sim.k
+        if not self._started and (
+                self.state_pub.get_subscription_count() < self.config.min_state_subscribers
+                or not self._subscribers_matched()):
+            # Reported once its readers (a recorder's too) are matched: on the console
+            # until then, so that a recorded run's diagnostics are all in its bag.
+            self.get_logger().info(
+                f'waiting: /joint_states has {self.state_pub.get_subscription_count()} of '
+                f'{self.config.min_state_subscribers} subscribers', throttle_duration_sec=5.0)
+            return
         if self.config.mode == 'realtime' or stalled or not self._started:
             self._publish_diagnostics(stalled=stalled and self._started)
 

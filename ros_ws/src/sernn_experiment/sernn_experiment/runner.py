@@ -219,12 +219,18 @@ def run_experiment(scenario, out, force=False, stream=sys.stdout):
             f'ROS_DOMAIN_ID {domain}, output {out}')
         progress = None
         try:
-            # Types from the graph, not given: each subscription then takes the
-            # publisher's durability (transient-local reference(0) included).
+            # Types from the graph: each subscription then takes the publisher's
+            # durability (transient-local reference(0) included).
+            # /diagnostics (volatile everywhere) is subscribed at once, so that the
+            # nodes' first status messages find the recorder already there.
             recorder_command = [executable('sernn_experiment', 'sernn_recorder'),
-                                '-o', str(out / 'bag'), *EXPERIMENT_TOPICS]
+                                '-o', str(out / 'bag'),
+                                '--type', '/diagnostics=diagnostic_msgs/msg/DiagnosticArray',
+                                *EXPERIMENT_TOPICS]
             recorder = Process('recorder', recorder_command, env, out / 'logs')
             processes.append(recorder)
+            _wait(lambda: 'sernn_recorder: subscribed /diagnostics' in recorder.output(), 60,
+                  'the recorder to start', [recorder])
             for node in ('sernn_ident', 'loq_controller'):
                 processes.append(Process(node, [executable(node, node), '--ros-args',
                                                 '--params-file', str(paths[node])],

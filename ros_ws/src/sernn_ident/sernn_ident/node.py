@@ -76,7 +76,7 @@ PARAMETERS = (
                   'vff_signal averaged: wall seconds to wait for y_des(k) before updating '
                   'without it (counted)', low=0.0, high=3600.0, dynamic=True),
     ParameterSpec('diagnostics_period', 1.0,
-                  'period of /diagnostics [s, wall clock]', low=0.01, high=3600.0,
+                  'period of /diagnostics [s, node clock: sim time with use_sim_time]', low=0.01, high=3600.0,
                   dynamic=True),
     ParameterSpec('statistics_file', '',
                   'if set, messages published per topic are written there (JSON) at exit'),
@@ -139,9 +139,10 @@ class SernnIdentNode(Node):
                                      self.on_reference, reference_qos)
             self.create_timer(0.005, self._process_pending,
                               clock=Clock(clock_type=ClockType.STEADY_TIME))
-        self.wall = Clock(clock_type=ClockType.STEADY_TIME)
+        # On the node clock: with use_sim_time, diagnostics follow the simulation
+        # (the same messages in equal runs, none once the sim has stopped).
         self.diagnostics_timer = self.create_timer(
-            self.params['diagnostics_period'], self.publish_diagnostics, clock=self.wall)
+            self.params['diagnostics_period'], self.publish_diagnostics)
 
     # -- parameters ----------------------------------------------------------
 
@@ -149,8 +150,7 @@ class SernnIdentNode(Node):
         self.params[name] = value
         if name == 'diagnostics_period':
             self.diagnostics_timer.cancel()
-            self.diagnostics_timer = self.create_timer(value, self.publish_diagnostics,
-                                                       clock=self.wall)
+            self.diagnostics_timer = self.create_timer(value, self.publish_diagnostics)
 
     # -- measurement validation ----------------------------------------------
 
