@@ -12,6 +12,8 @@
 ``sernn-bench sensitivity [--seeds A:B] [--presets a,b] [--out DIR]``
     success rates against the activation slope a, saturation b, p0, the
     hidden teaching-signal damping and the linearisation.
+``sernn-bench variants [--seeds A:B] [--out DIR]``
+    success rates of named combinations of readings and extensions.
 ``sernn-bench timing [--steps N]``
     median time per online step (single layer P = 3, two-layer plant-5 net).
 """
@@ -345,6 +347,46 @@ def sensitivity(args):
     return 0
 
 
+VARIANTS = (
+    ('proposed (thesis preset)', 'thesis_proposed', {}),
+    ('proposed + damped teaching', 'thesis_proposed', dict(teaching_damping=0.03)),
+    ('proposed + VFF pseudocode', 'thesis_proposed', dict(vff_rule='pseudocode')),
+    ('proposed + VFF change', 'thesis_proposed', dict(vff_rule='change')),
+    ('proposed + Q reset', 'thesis_proposed', dict(mrls_q_reset='zero')),
+    ('proposed + VFF change + Q reset + damped', 'thesis_proposed',
+     dict(vff_rule='change', mrls_q_reset='zero', teaching_damping=0.03)),
+    ('recommended', 'recommended', {}),
+    ('recommended + MRLS', 'recommended', dict(estimator='mrls')),
+    ('recommended + MRLS + Q reset', 'recommended', dict(estimator='mrls', mrls_q_reset='zero')),
+    ('recommended + MRLS scale 0.01', 'recommended', dict(estimator='mrls', mrls_scale=0.01)),
+    ('recommended + VFF change', 'recommended', dict(forgetting='variable', vff_rule='change')),
+    ('recommended + MRLS + VFF change + Q reset', 'recommended',
+     dict(estimator='mrls', forgetting='variable', vff_rule='change', mrls_q_reset='zero')),
+    ('recommended, conventional architecture', 'recommended', dict(network='conventional')),
+    ('conventional (thesis preset) + damped teaching', 'thesis_conventional',
+     dict(teaching_damping=0.03)),
+)
+
+
+def variants(args):
+    """Success rates of named combinations of readings and extensions (random seeds)."""
+    seeds = _seeds(args.seeds)
+    data = {p: benchmark_data(p) for p in PLANTS}
+    rows = []
+    for name, preset, changes in VARIANTS:
+        row = _sweep(load_preset(preset).replace(**changes), seeds, data)
+        row.update(name=name, preset=preset, changes=changes)
+        rows.append(row)
+        _progress(f'{name:48s}: success {row["success_rate"]:.2f}, identifiable '
+                  f'{row["identifiable_rate"]:.2f}  per plant '
+                  + ' '.join(f'{x:.2f}' for x in row['success_per_plant'].values()))
+    if args.out:
+        Path(args.out).mkdir(parents=True, exist_ok=True)
+        with open(Path(args.out) / 'variants.json', 'w') as fh:
+            json.dump(_jsonable(rows), fh, indent=1)
+    return 0
+
+
 def timing(args):
     """Median time per online step over ``args.steps`` steps."""
     rng = np.random.default_rng(0)
@@ -389,6 +431,9 @@ def main(argv=None):
     sp.add_argument('--seeds', default='0:10')
     sp.add_argument('--presets', default='recommended,thesis_proposed')
     sp.add_argument('--out', default=None)
+    vp = sub.add_parser('variants', help='named combinations of readings and extensions')
+    vp.add_argument('--seeds', default='0:10')
+    vp.add_argument('--out', default=None)
     tp = sub.add_parser('timing', help='median time per online step')
     tp.add_argument('--steps', type=int, default=10000)
     args = parser.parse_args(argv)
@@ -396,6 +441,8 @@ def main(argv=None):
         return reproduce(args)
     if args.cmd == 'sensitivity':
         return sensitivity(args)
+    if args.cmd == 'variants':
+        return variants(args)
     return timing(args)
 
 
