@@ -71,7 +71,8 @@ def test_weight_shapes_and_any_sizes():
         for _ in range(40):
             out = net.step(0.3 * rng.uniform(-1, 1, P), rng.uniform(-1, 1, M))
         assert out.shape == (P,) and np.all(np.isfinite(out))
-        assert net.forgetting['hidden'].shape == (N,) and net.covariance_trace['output'].shape == (P,)
+        assert net.forgetting['hidden'].shape == (N,)
+        assert net.covariance_trace['output'].shape == (P,)
     conv = ConventionalRNN(P, M, _cfg(network='conventional'), initial_weights='II')
     assert conv.weights['W_h'].shape == (M + P + 1, P) and conv.weights['bias'].shape == (1, P)
     assert build_network(P, M, _cfg(network='single_layer')).__class__ is SingleLayerSERNN

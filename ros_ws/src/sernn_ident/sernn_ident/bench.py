@@ -120,7 +120,8 @@ def reproduce(args):
     data = {p: benchmark_data(p) for p in PLANTS}
     summary = {'config': {m: cfgs[m].to_dict() for m in METHODS},
                'weight_sets': {}, 'cases': {}, 'random_seeds': {}, 'ablation': [],
-               'mrls_readings': [], 'vff_readings': [], 'thesis_claim_successes_of_20': THESIS_CLAIM}
+               'mrls_readings': [], 'vff_readings': [],
+               'thesis_claim_successes_of_20': THESIS_CLAIM}
     # 1. fixed cases --------------------------------------------------------------
     _progress('[1/4] plants 1-5 x weight sets I-IV (IV = seed 0), three methods')
     for m in METHODS:

@@ -226,5 +226,6 @@ def load_preset(name_or_path):
     with open(p) as fh:
         d = yaml.safe_load(fh) or {}
     if not isinstance(d, dict):
-        raise ValueError(f'{p}: a preset must be a YAML mapping of options, got {type(d).__name__}')
+        raise ValueError(f'{p}: a preset must be a YAML mapping of options, '
+                         f'got {type(d).__name__}')
     return IdentifierConfig.from_dict(d)

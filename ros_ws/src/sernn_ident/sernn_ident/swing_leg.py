@@ -135,7 +135,7 @@ class SwingLeg:
         return self.k_el * (np.exp(-self.s_el * (q - lo)) - np.exp(-self.s_el * (hi - q)))
 
     def derivatives(self, x, u):
-        """State derivative; ``x = [q1, q2, dq1, dq2, act]``, ``u = [hip torque N m, stim 0..1]``."""
+        """State derivative; ``x = [q1, q2, dq1, dq2, act]``, ``u = [hip N m, stim 0..1]``."""
         q1, q2, w1, w2, act = x
         m1, m2, l1, c1, r2, I1, I2, b = (self.m1, self.m2, self.l1, self.c1, self.r2,
                                          self.I1, self.I2, self.beta)
