@@ -20,7 +20,6 @@
 
 import argparse
 import json
-import os
 import sys
 import time
 from pathlib import Path
@@ -31,7 +30,7 @@ from sernn_ident.benchmarks import PLANTS, benchmark_data
 from sernn_ident.config import load_preset
 from sernn_ident.network import build_network
 from sernn_ident.online import run_online, score
-from sernn_ident.weights import WEIGHT_SETS, weight_set
+from sernn_ident.weights import WEIGHT_SETS
 
 METHODS = ('conventional', 'proposed', 'recommended')
 PRESET_OF = {'conventional': 'thesis_conventional', 'proposed': 'thesis_proposed',
