@@ -137,8 +137,8 @@ class ControllerConfig:
     position_observation: str = 'ginv'
     effort_weight: str = 'absolute'
     velocity_blend: float = 1.0
-    pd_kp: list = dataclasses.field(default_factory=lambda: [800.0, 2000.0, 100.0])
-    pd_kd: list = dataclasses.field(default_factory=lambda: [80.0, 150.0, 3.0])
+    pd_kp: list = dataclasses.field(default_factory=lambda: [3000.0, 6000.0, 300.0])
+    pd_kd: list = dataclasses.field(default_factory=lambda: [100.0, 200.0, 3.0])
     pd_ki: list = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
     pd_integral_limit: float = 50.0
     ct_kp: list = dataclasses.field(default_factory=lambda: [400.0, 400.0, 400.0])
@@ -160,9 +160,6 @@ class ControllerConfig:
     dither_amplitude: list = dataclasses.field(default_factory=lambda: [2.0, 4.0, 0.2])
     dither_time: float = 0.0
     dither_seed: int = 0
-
-    # presets: overrides of the defaults above
-    PRESETS = None  # filled below (class attribute, not a field)
 
     def __post_init__(self):
         self.validate()
