@@ -92,7 +92,8 @@ class JointProfile:
         elif self.profile == 'sum_of_sines':
             comps = spec.get('components', [])
             if not comps or any(len(c) != 3 for c in comps):
-                raise _bad('components', comps, 'a non-empty list of [amplitude, frequency, phase]')
+                raise _bad('components', comps,
+                           'a non-empty list of [amplitude, frequency, phase]')
             self.components = [tuple(float(v) for v in c) for c in comps]
         elif self.profile == 'min_jerk':
             pts = spec.get('points', [])

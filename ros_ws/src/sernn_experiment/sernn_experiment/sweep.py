@@ -54,6 +54,8 @@ ABLATIONS = {
                 'pd_kd': [80.0, 150.0, 3.0]},
     'pd_stiff': {'preset': 'default', 'mode': 'pd', 'pd_kp': [6000.0, 12000.0, 600.0],
                  'pd_kd': [250.0, 500.0, 7.0]},
+    'thesis_R1e-9': {'preset': 'thesis', 'R': 1e-9},
+    'thesis_R1e-5': {'preset': 'thesis', 'R': 1e-5},
     'thesis+b_floor': {'preset': 'thesis', 'b_min_singular_ratio': 0.01},
     'default-b_floor': {'preset': 'default', 'b_min_singular_ratio': 0.0},
     'default-clip': {'preset': 'default', 'clip_torque': False},
