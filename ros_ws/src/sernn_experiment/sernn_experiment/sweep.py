@@ -148,7 +148,30 @@ def summarise(records):
     return rows
 
 
-def markdown(rows, header):
+def per_reference(records):
+    """Median true / estimated position RMS and divergences per condition, reference, controller.
+
+    Returns
+    -------
+    list of dict
+    """
+    groups = {}
+    for r in records:
+        groups.setdefault((r['condition'], r['reference'], r['controller']), []).append(
+            r['metrics'])
+    rows = []
+    for (condition, reference, controller), m in sorted(groups.items()):
+        q = np.array([x.get('rms_true_position', np.inf) for x in m], dtype=float)
+        y = np.array([x.get('rms_estimated_position', np.inf) for x in m], dtype=float)
+        rows.append({'condition': condition, 'reference': reference, 'controller': controller,
+                     'runs': len(m), 'diverged': sum(bool(x.get('diverged')) for x in m),
+                     'rms_true_position_median': float(np.median(q)),
+                     'rms_estimated_position_median': float(np.median(y)),
+                     'fallbacks_mean': float(np.mean([x.get('fallbacks', 0) for x in m]))})
+    return rows
+
+
+def markdown(rows, header, ref_rows=()):
     """The summary as a markdown document."""
     lines = [f'# Closed-loop sweep\n\n{header}\n',
              'Median / worst over all runs of a condition and controller (worst = max; '
@@ -164,6 +187,18 @@ def markdown(rows, header):
         cells += [f"{_fmt(r[f'{n}_median'])} / {_fmt(r[f'{n}_worst'])}" for n, _ in TABLE]
         cells.append(_fmt(r['true_over_floor_median']))
         lines.append('| ' + ' | '.join(cells) + ' |')
+    if ref_rows:
+        lines.append('\n## Per reference (medians)\n')
+        lines.append('| condition | reference | controller | runs | diverged | '
+                     'rms_true_position [rad] | rms_estimated_position [rad] | '
+                     'fallbacks (mean) |')
+        lines.append('|' + '---|' * 8)
+        for r in ref_rows:
+            lines.append(f"| {r['condition']} | {r['reference']} | {r['controller']} | "
+                         f"{r['runs']} | {r['diverged']} | "
+                         f"{_fmt(r['rms_true_position_median'])} | "
+                         f"{_fmt(r['rms_estimated_position_median'])} | "
+                         f"{r['fallbacks_mean']:.2f} |")
     return '\n'.join(lines) + '\n'
 
 
@@ -186,7 +221,26 @@ def main(argv=None):
                         help=f'subset of {list(REFERENCES)}')
     parser.add_argument('--out', default='results/sweep', help='output folder')
     parser.add_argument('--nice', type=int, default=10, help='niceness of the workers')
+    parser.add_argument('--from-json', nargs='*', default=None, metavar='SWEEP_JSON',
+                        help='no runs: merge these sweep.json files and write the tables')
     args = parser.parse_args(argv)
+    if args.from_json:
+        records, commands = [], []
+        for path in args.from_json:
+            data = json.loads(Path(path).read_text())
+            records += data['runs']
+            commands.append(data.get('command', ''))
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        rows = summarise(records)
+        header = 'Commands: ' + '; '.join(f'`{c.strip()}`' for c in commands) + \
+            f'  \n{len(records)} runs.'
+        text = markdown(rows, header, per_reference(records))
+        (out / 'sweep.md').write_text(text)
+        (out / 'sweep.json').write_text(json.dumps({'command': commands, 'summary': rows,
+                                                    'runs': records}, indent=1))
+        print(text)
+        return 0
     if args.quick:
         args.seeds, args.duration = 3, 6.0
     workers = max(1, min(2, args.workers))
@@ -229,8 +283,9 @@ def main(argv=None):
               f'wall time {time.time() - t0:.0f} s.')
     (out / 'sweep.json').write_text(json.dumps({'command': cmd, 'summary': rows,
                                                 'runs': records}, indent=1))
-    (out / 'sweep.md').write_text(markdown(rows, header))
-    print(markdown(rows, header))
+    text = markdown(rows, header, per_reference(records))
+    (out / 'sweep.md').write_text(text)
+    print(text)
     print(f'[sweep] wrote {out / "sweep.md"} and {out / "sweep.json"}', file=sys.stderr)
     return 0
 
