@@ -233,7 +233,9 @@ def test_default_yaml_is_valid():
     import yaml
     path = Path(__file__).resolve().parents[1] / 'config' / 'puma_sim.yaml'
     params = yaml.safe_load(path.read_text())['puma_sim']['ros__parameters']
-    cfg = SimulatorConfig.from_dict(params)
+    from puma_sim.node import NODE_ONLY_PARAMETERS
+    cfg = SimulatorConfig.from_dict(
+        {k: v for k, v in params.items() if k not in NODE_ONLY_PARAMETERS})
     assert cfg.mode == 'lockstep' and cfg.sample_time == 0.01
 
 

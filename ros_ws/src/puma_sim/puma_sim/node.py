@@ -111,6 +111,10 @@ def _descriptor(spec):
     return descriptor
 
 
+#: Parameters of the node that are not simulator options (SimulatorConfig).
+NODE_ONLY_PARAMETERS = ('statistics_file',)
+
+
 class PumaSimNode(Node):
     """The ``puma_sim`` node; see the module docstring for its contract."""
 

@@ -1,0 +1,82 @@
+"""The experiment runner end to end: bag contents, determinism, replay, report.
+
+Two recorded runs of the same scenario and seed (3 node processes + the
+recorder over DDS, lockstep) must carry identical payloads on the data
+topics; replaying a run's /joint_states (and reference) into a fresh
+``sernn_ident`` must reproduce the recorded weight snapshots exactly; and
+``report`` must recompute the run's metrics from the bag alone.
+"""
+
+import json
+
+import pytest
+from std_msgs.msg import Float64MultiArray
+
+from ros_harness import wait_for
+from sernn_experiment.bag_reader import read_messages
+from sernn_experiment.experiment_report import report_from_bag
+from sernn_experiment.runner import run_experiment
+from sernn_experiment.scenario import load_scenario
+
+DETERMINISTIC_TOPICS = ('/joint_states', '/sernn/weights', '/effort_controller/commands')
+
+
+@pytest.fixture(scope='module')
+def two_runs(tmp_path_factory):
+    """The 7.4.2 scenario, 1.5 s, seed 11, run twice by the runner."""
+    scenario = load_scenario('thesis_7_4_2').with_changes(duration=1.5, seed=11)
+    base = tmp_path_factory.mktemp('runs')
+    summaries = [run_experiment(scenario, base / name) for name in ('first', 'second')]
+    return scenario, [base / 'first', base / 'second'], summaries
+
+
+def payloads(bag, topic):
+    return [m.data for m in read_messages(bag, topics=[topic], decode=False)]
+
+
+def test_every_published_message_is_recorded(two_runs):
+    _, _, summaries = two_runs
+    for summary in summaries:
+        messages = summary['messages']
+        assert set(messages) >= set(DETERMINISTIC_TOPICS) | {'/puma/ground_truth', '/clock'}
+        for topic, row in messages.items():
+            assert row.get('published') == row['recorded'], (topic, row)
+        # 150 samples: states 0..150, one command per state
+        assert messages['/joint_states']['recorded'] == 151
+        assert messages['/effort_controller/commands']['recorded'] == 151
+
+
+@pytest.mark.parametrize('topic', DETERMINISTIC_TOPICS)
+def test_same_scenario_and_seed_give_identical_payloads(two_runs, topic):
+    _, (first, second), _ = two_runs
+    a, b = payloads(first / 'bag', topic), payloads(second / 'bag', topic)
+    assert len(a) > 100
+    assert a == b
+
+
+def test_report_from_the_bag_alone_recomputes_the_metrics(two_runs, tmp_path):
+    _, (first, _), summaries = two_runs
+    again = report_from_bag(first / 'bag', tmp_path)
+    # (as JSON text: NaN, e.g. no payload event in 1.5 s, equals itself there)
+    assert json.dumps(again['metrics']) == json.dumps(summaries[0]['metrics'])
+    assert (tmp_path / 'report.md').exists()
+    assert {p.name for p in (tmp_path / 'plots').iterdir()} >= {
+        'tracking.png', 'errors.png', 'torque_and_identification.png',
+        'forgetting_and_covariance.png'}
+    written = json.loads((first / 'summary.json').read_text())
+    assert written['scenario']['seed'] == 11 and written['versions']['numpy']
+
+
+def test_replay_into_a_fresh_identifier_reproduces_its_snapshots(two_runs, launch, test_node):
+    _, (first, _), _ = two_runs
+    recorded = payloads(first / 'bag', '/sernn/weights')
+    weights = test_node.collect('/sernn/weights', Float64MultiArray, depth=5000, raw=True)
+    launch('sernn_ident', 'sernn_ident', params_file=first / 'params' / 'sernn_ident.yaml')
+    test_node.wait_for_publishers('/sernn/weights', timeout=30.0)
+    player = launch('sernn_experiment', 'sernn_replay',
+                    args=[str(first / 'bag'), '--lockstep', '--wait-for-subscribers', '30',
+                          '--topics', '/joint_states', '/loq_controller/reference', '/clock'])
+    assert player.wait(timeout=120) == 0
+    wait_for(lambda: len(weights) >= len(recorded), timeout=60.0,
+             what=f'{len(recorded)} snapshots from the replayed identifier')
+    assert weights.messages == recorded
