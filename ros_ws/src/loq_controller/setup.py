@@ -17,7 +17,9 @@ setup(
     zip_safe=True,
     maintainer='sernn_ros maintainers',
     maintainer_email='maintainers@sernn-ros.dev',
-    description='Self-tuning linearly observed quadratic (LOQ) controller from SERNN weights (Son 1998, ch. 7).',
+    description=(
+        'Self-tuning linearly observed quadratic (LOQ) controller from SERNN '
+        'weights (Son 1998, ch. 7).'),
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
     entry_points={

@@ -17,7 +17,9 @@ setup(
     zip_safe=True,
     maintainer='sernn_ros maintainers',
     maintainer_email='maintainers@sernn-ros.dev',
-    description='Simulated PUMA arm (Pinocchio dynamics) taking joint torques, publishing noisy joint velocities.',
+    description=(
+        'Simulated PUMA arm (Pinocchio dynamics) taking joint torques, '
+        'publishing noisy joint velocities.'),
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
     entry_points={

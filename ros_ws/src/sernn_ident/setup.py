@@ -18,7 +18,8 @@ setup(
     zip_safe=True,
     maintainer='sernn_ros maintainers',
     maintainer_email='maintainers@sernn-ros.dev',
-    description='Online black-box identification with a SERNN trained by MRLS (Son 1998, ch. 4-6).',
+    description=(
+        'Online black-box identification with a SERNN trained by MRLS (Son 1998, ch. 4-6).'),
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
     entry_points={

@@ -29,22 +29,20 @@ such the controller's safe law is used (no weights: the core's ``None``).
 States are processed strictly in order, one command each.
 """
 
-import json
 import re
 import time
 from collections import OrderedDict
 
 import numpy as np
-import rclpy
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from sernn_ident.node_parameters import (ParameterError, ParameterSpec, add_set_callback,
-                                         declare, exit_on_parameter_error)
+                                         declare)
+from sernn_ident.node_lifecycle import PublicationCounter, spin_node
 from sernn_ident.weight_snapshot import SnapshotError, decode_snapshot
 from std_msgs.msg import Float64MultiArray
 
@@ -80,7 +78,8 @@ NODE_PARAMETERS = (
                   'reads (payload events included)'),
     ParameterSpec('statistics_file', '',
                   'if set, messages published per topic are written there (JSON) at exit'),
-    ParameterSpec('diagnostics_period', 1.0, 'period of /diagnostics [s, node clock: sim time with use_sim_time]',
+    ParameterSpec('diagnostics_period', 1.0,
+                  'period of /diagnostics [s, node clock: sim time with use_sim_time]',
                   low=0.01, high=3600.0),
 )
 
@@ -166,7 +165,7 @@ class LoqControllerNode(Node):
         self.last_stamp = -1
         self.counts = {'stale_snapshots': 0, 'no_snapshot': 0, 'rejected_snapshots': 0,
                        'rejected_states': 0}
-        self.published = {}
+        self.counter = PublicationCounter('loq_controller')
         self.joint_names = None
         self.wall = Clock(clock_type=ClockType.STEADY_TIME)
 
@@ -192,7 +191,7 @@ class LoqControllerNode(Node):
         msg = JointState(name=self.joint_names or [], position=[float(x) for x in q_d],
                          velocity=[float(x) for x in qd_d])
         msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(int(stamp_ns), 1_000_000_000)
-        self._publish(self.reference_pub, '/loq_controller/reference', msg)
+        self.counter.publish(self.reference_pub, msg)
 
     def _load_reference(self):
         path = self.params['reference_file']
@@ -294,18 +293,13 @@ class LoqControllerNode(Node):
         u = self.core.compute(k, y, snapshot)
         self.sample += 1
         self.last_stamp = stamp
-        self._publish(self.command_pub, '/effort_controller/commands',
-                      Float64MultiArray(data=[float(x) for x in u]))
+        self.counter.publish(self.command_pub, Float64MultiArray(data=[float(x) for x in u]))
         info = self.core.last
         self._publish_reference(k + 1, stamp + round(self.config.Ts * 1e9))
-        self._publish(self.estimate_pub, '/loq_controller/state_estimate', JointState(
+        self.counter.publish(self.estimate_pub, JointState(
             header=msg.header, name=self.joint_names,
             position=[float(x) for x in info['Y']], velocity=[float(x) for x in y],
             effort=[float(x) for x in u]))
-
-    def _publish(self, publisher, topic, msg):
-        publisher.publish(msg)
-        self.published[topic] = self.published.get(topic, 0) + 1
 
     # -- diagnostics -------------------------------------------------------------
 
@@ -328,31 +322,14 @@ class LoqControllerNode(Node):
         status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
         array = DiagnosticArray(status=[status])
         array.header.stamp = self.get_clock().now().to_msg()
-        self._publish(self.diagnostics_pub, '/diagnostics', array)
+        self.counter.publish(self.diagnostics_pub, array)
 
     def write_statistics(self):
-        path = self.params['statistics_file']
-        if path:
-            with open(path, 'w') as stream:
-                json.dump({'node': 'loq_controller', 'published': self.published,
-                           'samples': self.sample, **self.counts}, stream, indent=1)
+        self.counter.write(self.params['statistics_file'], samples=self.sample, **self.counts)
 
 
 def main(args=None):
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = LoqControllerNode()
-        rclpy.spin(node)
-    except ParameterError as error:
-        exit_on_parameter_error('loq_controller', error)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.write_statistics()
-            node.destroy_node()
-        rclpy.try_shutdown()
+    spin_node(LoqControllerNode, 'loq_controller', args)
 
 
 if __name__ == '__main__':

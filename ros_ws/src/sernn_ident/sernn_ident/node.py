@@ -26,16 +26,13 @@ or covariance is undone (the last good state is restored), counted, and
 never published: the snapshot of that sample carries the restored weights.
 """
 
-import json
 import time
 from collections import OrderedDict
 
 import numpy as np
-import rclpy
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
@@ -44,7 +41,8 @@ from std_msgs.msg import Float64MultiArray
 from sernn_ident.config import load_preset
 from sernn_ident.network import build_network
 from sernn_ident.node_parameters import (ParameterError, ParameterSpec, add_set_callback,
-                                         declare, exit_on_parameter_error)
+                                         declare)
+from sernn_ident.node_lifecycle import PublicationCounter, spin_node
 from sernn_ident.weight_snapshot import encode_snapshot
 
 PARAMETERS = (
@@ -76,7 +74,8 @@ PARAMETERS = (
                   'vff_signal averaged: wall seconds to wait for y_des(k) before updating '
                   'without it (counted)', low=0.0, high=3600.0, dynamic=True),
     ParameterSpec('diagnostics_period', 1.0,
-                  'period of /diagnostics [s, node clock: sim time with use_sim_time]', low=0.01, high=3600.0,
+                  'period of /diagnostics [s, node clock: sim time with use_sim_time]',
+                  low=0.01, high=3600.0,
                   dynamic=True),
     ParameterSpec('statistics_file', '',
                   'if set, messages published per topic are written there (JSON) at exit'),
@@ -116,7 +115,7 @@ class SernnIdentNode(Node):
         self.rejected = 0
         self.recoveries = 0
         self.errors = []
-        self.published = {}
+        self.counter = PublicationCounter('sernn_ident')
         self._rate_start = (time.monotonic(), 0)
 
         # Keep all: a replay "as fast as the subscribers take them" must not
@@ -273,8 +272,7 @@ class SernnIdentNode(Node):
         for layer, trace in self.net.covariance_trace.items():
             matrices[f'covariance_trace_{layer}'] = np.ravel(trace)
         stamp_ns = stamp.sec * 1_000_000_000 + stamp.nanosec
-        self._publish(self.weights_pub, '/sernn/weights',
-                      encode_snapshot(self.samples, stamp_ns, matrices))
+        self.counter.publish(self.weights_pub, encode_snapshot(self.samples, stamp_ns, matrices))
         self.samples += 1
 
     def _diverged(self):
@@ -292,11 +290,7 @@ class SernnIdentNode(Node):
         msg.header.stamp = stamp
         msg.name = self.joint_names
         msg.velocity = [float(v) for v in yhat]
-        self._publish(self.prediction_pub, '/sernn/prediction', msg)
-
-    def _publish(self, publisher, topic, msg):
-        publisher.publish(msg)
-        self.published[topic] = self.published.get(topic, 0) + 1
+        self.counter.publish(self.prediction_pub, msg)
 
     # -- diagnostics ---------------------------------------------------------
 
@@ -326,32 +320,15 @@ class SernnIdentNode(Node):
         status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
         array = DiagnosticArray(status=[status])
         array.header.stamp = self.get_clock().now().to_msg()
-        self._publish(self.diagnostics_pub, '/diagnostics', array)
+        self.counter.publish(self.diagnostics_pub, array)
 
     def write_statistics(self):
-        path = self.params['statistics_file']
-        if path:
-            with open(path, 'w') as stream:
-                json.dump({'node': 'sernn_ident', 'published': self.published,
-                           'samples': self.samples, 'rejected_measurements': self.rejected,
-                           'recoveries': self.recoveries}, stream, indent=1)
+        self.counter.write(self.params['statistics_file'], samples=self.samples,
+                           rejected_measurements=self.rejected, recoveries=self.recoveries)
 
 
 def main(args=None):
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = SernnIdentNode()
-        rclpy.spin(node)
-    except ParameterError as error:
-        exit_on_parameter_error('sernn_ident', error)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.write_statistics()
-            node.destroy_node()
-        rclpy.try_shutdown()
+    spin_node(SernnIdentNode, 'sernn_ident', args)
 
 
 if __name__ == '__main__':
