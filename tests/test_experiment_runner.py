@@ -46,6 +46,16 @@ def test_every_published_message_is_recorded(two_runs):
         assert messages['/effort_controller/commands']['recorded'] == 151
 
 
+def test_a_short_closed_loop_run_tracks_the_reference(two_runs):
+    """Three processes over DDS, 1.5 s of 7.4.2 (noise 0.01): within 0.03 rad after 0.5 s."""
+    _, _, summaries = two_runs
+    metrics = summaries[0]['metrics']
+    assert not metrics['diverged']
+    assert metrics['rms_true_position'] < 0.03
+    assert metrics['rms_estimated_position'] < 0.03
+    assert max(metrics['per_joint']['max_true_position_error']) < 0.15
+
+
 @pytest.mark.parametrize('topic', DETERMINISTIC_TOPICS)
 def test_same_scenario_and_seed_give_identical_payloads(two_runs, topic):
     _, (first, second), _ = two_runs

@@ -32,6 +32,9 @@ from sernn_experiment.node_params import EXPERIMENT_TOPICS, write_node_params
 from sernn_experiment.scenario import load_scenario
 
 
+#: Topics whose publishers are transient-local (the recorder must discover them).
+TRANSIENT_LOCAL_TOPICS = ('/loq_controller/reference',)
+
 #: Publishers per topic of the identifier and the controller.
 NODE_TOPICS = {'/sernn/weights': 1, '/sernn/prediction': 1, '/effort_controller/commands': 1,
                '/loq_controller/reference': 1, '/loq_controller/state_estimate': 1,
@@ -219,14 +222,16 @@ def run_experiment(scenario, out, force=False, stream=sys.stdout):
             f'ROS_DOMAIN_ID {domain}, output {out}')
         progress = None
         try:
-            # Types from the graph: each subscription then takes the publisher's
-            # durability (transient-local reference(0) included).
-            # /diagnostics (volatile everywhere) is subscribed at once, so that the
-            # nodes' first status messages find the recorder already there.
+            # Every topic is subscribed at once (types given), so that the sim sees
+            # the recorder among its subscribers and waits for it; only the
+            # transient-local reference is left to discovery, so that its
+            # subscription takes the publisher's durability (reference(0)).
             recorder_command = [executable('sernn_experiment', 'sernn_recorder'),
-                                '-o', str(out / 'bag'),
-                                '--type', '/diagnostics=diagnostic_msgs/msg/DiagnosticArray',
-                                *EXPERIMENT_TOPICS]
+                                '-o', str(out / 'bag')]
+            for topic, type_name in EXPERIMENT_TOPICS.items():
+                if topic not in TRANSIENT_LOCAL_TOPICS:
+                    recorder_command += ['--type', f'{topic}={type_name}']
+            recorder_command += list(EXPERIMENT_TOPICS)
             recorder = Process('recorder', recorder_command, env, out / 'logs')
             processes.append(recorder)
             _wait(lambda: 'sernn_recorder: subscribed /diagnostics' in recorder.output(), 60,
