@@ -256,8 +256,8 @@ def test_recorder_thread_in_process(test_node, ros_domain, tmp_path):
 
 
 @pytest.mark.parametrize('argv', [
-    ['-o'], ['/x'], ['-o', 'bag', '--type', 'nonsense', '/x']], ids=['no_topic', 'no_output',
-                                                                      'bad_type'])
+    ['-o'], ['/x'], ['-o', 'bag', '--type', 'nonsense', '/x']],
+    ids=['no_topic', 'no_output', 'bad_type'])
 def test_recorder_cli_rejects_bad_arguments(argv):
     from sernn_experiment.recorder_node import _parse_args
     with pytest.raises(SystemExit):

@@ -44,7 +44,6 @@ def make_bag(path, count=200, period_ns=1_000_000):
     return rows
 
 
-
 def message_types():
     from diagnostic_msgs.msg import DiagnosticArray
     from sensor_msgs.msg import JointState

@@ -116,7 +116,7 @@ def inertia_partials(q, payload=0.0, params=APPENDIX_A):
     c = _constants(params, payload)
     q2, q3 = q[1], q[2]
     p23 = q2 + q3
-    c2, s2, s3 = np.cos(q2), np.sin(q2), np.sin(q3)
+    c2, s3 = np.cos(q2), np.sin(q3)
     c23, s23 = np.cos(p23), np.sin(p23)
     ab, de = c['alpha'] - c['beta'], c['delta'] - c['eps']
     dD = np.zeros((3, 3, 3))
