@@ -184,6 +184,9 @@ class LoqControllerNode(Node):
         self.create_timer(self.params['diagnostics_period'], self.publish_diagnostics)
         self._rate_start = (time.monotonic(), 0)
         self._publish_reference(0, 0)
+        self.get_logger().info(
+            f"mode {self.config.mode}, preset {preset!r}, reference "
+            f"{self.reference.name!r}; waiting for /joint_states and /sernn/weights")
 
     def _publish_reference(self, k, stamp_ns):
         """reference(k) = q_d(k Ts), qd_d(k Ts), stamped ``stamp_ns``."""

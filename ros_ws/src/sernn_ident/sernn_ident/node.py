@@ -142,6 +142,11 @@ class SernnIdentNode(Node):
         # (the same messages in equal runs, none once the sim has stopped).
         self.diagnostics_timer = self.create_timer(
             self.params['diagnostics_period'], self.publish_diagnostics)
+        c = self.config
+        self.get_logger().info(
+            f"preset {self.params['preset']!r}: {c.network}, {c.estimator}, {c.forgetting} "
+            f'forgetting ({c.vff_signal} signal), reset every {c.reset_period}; '
+            'waiting for /joint_states')
 
     # -- parameters ----------------------------------------------------------
 
