@@ -124,3 +124,13 @@ def test_sweep_quick_writes_markdown_and_json(tmp_path):
     assert len(data['runs']) == 2 * len(sweep.CONTROLLERS)
     assert not any(r['error'] for r in data['runs'])
     assert '| 7.4.2 | loq_default |' in (tmp_path / 'sweep.md').read_text()
+
+
+def test_payload_effect_counterfactual():
+    from sernn_experiment.closed_loop import payload_effect
+    sc = load_scenario('thesis_7_4_2').with_changes(duration=4.0, seed=3)
+    eff = payload_effect(sc)
+    assert np.isfinite(eff['payload_excess_peak']) and eff['payload_excess_peak'] < 0.05
+    assert eff['with_payload']['payload_compensation_time'] == \
+        eff['with_payload']['payload_compensation_time']          # computed (not nan)
+    assert np.isnan(eff['without_payload']['payload_compensation_time'])

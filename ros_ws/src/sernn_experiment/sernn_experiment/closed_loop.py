@@ -200,3 +200,52 @@ def run_scenario(name_or_scenario, seed=None, controller=None, reference=None, d
         sc = sc.with_changes(seed=seed, controller=controller, reference=reference,
                              duration=duration, sim=sim, identifier=identifier)
     return run(sc, progress=progress)
+
+
+def payload_effect(scenario, threshold=0.005, window=0.2, hold=0.3, search=1.5):
+    """Payload compensation by counterfactual: the run with and without the pick-up.
+
+    Same seed, so the noise, dither and reference are identical; the
+    difference of the controller's own tracking error level (max joint,
+    ``window`` trailing moving RMS of |Y - q_d|) isolates the payload's effect.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        With ``sim.payload_mass > 0`` and a pick-up time.
+    threshold : float
+        Excess error level [rad] counted as "not compensated".
+    window, hold, search : float
+        Moving-RMS window, how long the excess must stay below the threshold,
+        and how long after the pick-up to search [s].
+
+    Returns
+    -------
+    dict
+        ``payload_excess_peak`` [rad] (max excess in the ``search`` seconds
+        after the pick-up), ``payload_settle_time`` [s] (from the pick-up until
+        the excess stays below ``threshold`` for ``hold``; 0 if never above,
+        inf if not within ``search``), and both runs' metrics.
+    """
+    from .metrics import _moving_rms, _stays_below
+
+    with_payload = run(scenario)
+    without = run(scenario.with_changes(sim={'payload_mass': 0.0}))
+    Ts = float(scenario.controller['Ts'])
+    n = max(1, int(round(window / Ts)))
+    excess = (_moving_rms(np.max(np.abs(with_payload.log['Y'] - with_payload.log['q_d']), 1), n)
+              - _moving_rms(np.max(np.abs(without.log['Y'] - without.log['q_d']), 1), n))
+    k_p = int(round(scenario.sim.get('payload_pickup_time', 3.0) / Ts))
+    seg = excess[k_p:k_p + int(round(search / Ts))]
+    if not np.all(np.isfinite(seg)):
+        peak, settle = float('inf'), float('inf')
+    else:
+        peak = float(np.max(seg)) if seg.size else float('nan')
+        if not np.any(seg > threshold):
+            settle = 0.0
+        else:
+            i = _stays_below(np.abs(seg), threshold, int(np.argmax(seg > threshold)),
+                             max(1, int(round(hold / Ts))))
+            settle = float(i * Ts) if i is not None else float('inf')
+    return {'payload_excess_peak': peak, 'payload_settle_time': settle,
+            'with_payload': with_payload.metrics, 'without_payload': without.metrics}

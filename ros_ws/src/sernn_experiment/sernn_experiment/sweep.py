@@ -108,6 +108,50 @@ def _run_one(task):
 ALL_CONTROLLERS = dict(CONTROLLERS, **ABLATIONS)
 
 
+def _payload_one(task):
+    """Worker: the counterfactual payload effect of one 7.4.2 run."""
+    from .closed_loop import payload_effect
+    from .scenario import load_scenario
+
+    reference, controller, seed, duration = task
+    ctrl = dict(ALL_CONTROLLERS[controller])
+    ident = ctrl.pop('_identifier', None)
+    sc = load_scenario(CONDITIONS['7.4.2']).with_changes(
+        seed=seed, reference=load_scenario(reference).reference, duration=duration,
+        controller=ctrl, identifier={'overrides': ident} if ident else None)
+    try:
+        eff = payload_effect(sc)
+        error = ''
+    except Exception as exc:
+        eff = {'payload_excess_peak': float('inf'), 'payload_settle_time': float('inf')}
+        error = f'{type(exc).__name__}: {exc}'
+    return {'reference': reference, 'controller': controller, 'seed': seed, 'error': error,
+            'payload_excess_peak': eff['payload_excess_peak'],
+            'payload_settle_time': eff['payload_settle_time']}
+
+
+def payload_markdown(records, header):
+    """Table of the counterfactual payload effect per controller."""
+    groups = {}
+    for r in records:
+        groups.setdefault(r['controller'], []).append(r)
+    lines = [f'# Payload compensation (counterfactual)\n\n{header}\n',
+             'Excess of the controller\'s own tracking-error level (0.2 s moving RMS of '
+             'max |Y - q_d|) with the 2.3 kg pick-up at 3 s over the same run without it; '
+             'settle = time until the excess stays below 0.005 rad for 0.3 s (searched over '
+             '1.5 s after the pick-up; later differences are the two runs\' learning paths '
+             'drifting apart, not the payload).\n',
+             '| controller | runs | excess peak median / worst [rad] | settle median / worst [s] '
+             '| settled within 0.5 s |', '|---|---|---|---|---|']
+    for c, rs in sorted(groups.items()):
+        p = np.array([r['payload_excess_peak'] for r in rs], dtype=float)
+        s = np.array([r['payload_settle_time'] for r in rs], dtype=float)
+        lines.append(f'| {c} | {len(rs)} | {_fmt(float(np.median(p)))} / {_fmt(float(np.max(p)))} '
+                     f'| {_fmt(float(np.median(s)))} / {_fmt(float(np.max(s)))} '
+                     f'| {int(np.sum(s <= 0.5))} / {len(rs)} |')
+    return '\n'.join(lines) + '\n'
+
+
 def _fmt(x):
     if x is None or (isinstance(x, float) and math.isnan(x)):
         return 'n/a'
@@ -223,7 +267,34 @@ def main(argv=None):
     parser.add_argument('--nice', type=int, default=10, help='niceness of the workers')
     parser.add_argument('--from-json', nargs='*', default=None, metavar='SWEEP_JSON',
                         help='no runs: merge these sweep.json files and write the tables')
+    parser.add_argument('--payload-effect', action='store_true',
+                        help='instead: the counterfactual payload effect (7.4.2, with and '
+                             'without the pick-up, 6 s runs) -> payload.md / payload.json')
     args = parser.parse_args(argv)
+    if args.payload_effect:
+        controllers = args.controllers or ['loq_default', 'pd', 'computed_torque']
+        tasks = [(ref, c, seed, min(args.duration, 6.0)) for c in controllers
+                 for ref in args.references for seed in range(1, args.seeds + 1)]
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        print(f'[sweep] payload effect: {len(tasks)} run pairs', file=sys.stderr, flush=True)
+        t0 = time.time()
+        records = []
+        with Pool(max(1, min(2, args.workers)), initializer=_init_worker,
+                  initargs=(args.nice,)) as pool:
+            for i, rec in enumerate(pool.imap_unordered(_payload_one, tasks, chunksize=4), 1):
+                records.append(rec)
+                if i % 20 == 0 or i == len(tasks):
+                    print(f'[sweep] {i}/{len(tasks)} pairs, {time.time() - t0:.0f} s',
+                          file=sys.stderr, flush=True)
+        cmd = 'python -m sernn_experiment.sweep ' + ' '.join(
+            argv if argv is not None else sys.argv[1:])
+        text = payload_markdown(records, f'Command: `{cmd.strip()}`  \n{len(records)} pairs.')
+        (out / 'payload.md').write_text(text)
+        (out / 'payload.json').write_text(json.dumps({'command': cmd, 'runs': records},
+                                                     indent=1))
+        print(text)
+        return 0
     if args.from_json:
         records, commands = [], []
         for path in args.from_json:
