@@ -29,6 +29,7 @@ _CHOICES = {
     'mode': MODES,
     'reference_prediction': ('exact', 'euler'),
     'position_observation': ('ginv', 'linear'),
+    'position_source': ('integrated', 'measured'),
     'effort_weight': ('absolute', 'relative'),
 }
 _PER_JOINT = ('Q', 'R', 'rho', 'torque_limit', 'pd_kp', 'pd_kd', 'pd_ki', 'ct_kp', 'ct_kd',
@@ -65,6 +66,11 @@ class ControllerConfig:
         ``Y_d(k+1) = Y_d(k) + ydot_d(k) Ts``.
     position_observation : str
         ``ginv``: p = ginv(position) as eq. 7.1; ``linear``: p = position.
+    position_source : str
+        ``integrated``: Y(k) from the measured velocity (eq. 2.48, the
+        thesis: no position sensor); ``measured``: Y(k) is the encoder
+        reading passed to :meth:`LoqController.compute` (an option beyond the
+        thesis, to show what a position measurement buys).
     effort_weight : str
         ``absolute``: R is the matrix of eq. 7.1 (thesis); ``relative``: the
         effort weight of joint j is ``R_j (B Q B^T)_jj`` of the current
@@ -135,6 +141,7 @@ class ControllerConfig:
     clip_torque: bool = True
     reference_prediction: str = 'exact'
     position_observation: str = 'ginv'
+    position_source: str = 'integrated'
     effort_weight: str = 'absolute'
     velocity_blend: float = 1.0
     pd_kp: list = dataclasses.field(default_factory=lambda: [3000.0, 6000.0, 300.0])
@@ -342,7 +349,7 @@ class LoqController:
         return self.integrator.position
 
     # -- one sample ------------------------------------------------------------
-    def compute(self, k, ydot_k, snapshot):
+    def compute(self, k, ydot_k, snapshot, position_k=None):
         """Torque U(k) for sample k.
 
         Parameters
@@ -356,6 +363,9 @@ class LoqController:
             ``C`` (P, P), ``E_o`` (P,) or (P, 1); a
             :class:`sernn_ident.weight_snapshot.WeightSnapshot` works.  ``None``
             (no weights yet): the safe law.
+        position_k : array_like, shape (P,), optional
+            Measured joint position at k [rad]; used (and required) only with
+            ``position_source: measured``.
 
         Returns
         -------
@@ -369,8 +379,14 @@ class LoqController:
         self._k_expected += 1
         ydot = np.asarray(ydot_k, dtype=float).reshape(-1)
         t = k * cfg.Ts
-        # Y(k) by the trapezoidal rule (2.48); Y(k+1) by (7.5)
-        Y = self.integrator.update(ydot)
+        # Y(k) by the trapezoidal rule (2.48), or the encoder; Y(k+1) by (7.5)
+        if cfg.position_source == 'measured':
+            if position_k is None:
+                raise ValueError('position_source=measured needs the measured position '
+                                 '(compute(..., position_k=...))')
+            Y = self.integrator.update(ydot, measured_position=position_k)
+        else:
+            Y = self.integrator.update(ydot)
         Y_next = self.integrator.predict()
         q_d, qd_d = self.reference(t)
         q_d_next, qd_d_next = self.reference(t + cfg.Ts)

@@ -225,11 +225,15 @@ class LoqControllerNode(Node):
         y = np.asarray(msg.velocity, dtype=float)
         if stamp <= self.last_stamp or stamp in self.pending_states:
             return  # a state already answered (transient-local replay)
-        if y.size != self.config.n_joints or not np.all(np.isfinite(y)):
+        bad_position = self.config.position_source == 'measured' and (
+            len(msg.position) != self.config.n_joints
+            or not np.all(np.isfinite(msg.position)))
+        if y.size != self.config.n_joints or not np.all(np.isfinite(y)) or bad_position:
             self.counts['rejected_states'] += 1
             self.get_logger().warn(
                 f'/joint_states rejected: {y.size} velocities (expected '
-                f'{self.config.n_joints}) or non-finite; no command for it',
+                f'{self.config.n_joints}), non-finite, or no valid position '
+                f'(position_source {self.config.position_source}); no command for it',
                 throttle_duration_sec=1.0)
             return
         if self.joint_names is None:
@@ -293,7 +297,10 @@ class LoqControllerNode(Node):
         if self.oracle is not None:
             self.oracle.at_sample(k)
         y = np.asarray(msg.velocity, dtype=float)
-        u = self.core.compute(k, y, snapshot)
+        position = None
+        if self.config.position_source == 'measured':
+            position = np.asarray(msg.position, dtype=float)
+        u = self.core.compute(k, y, snapshot, position_k=position)
         self.sample += 1
         self.last_stamp = stamp
         self.counter.publish(self.command_pub, Float64MultiArray(data=[float(x) for x in u]))

@@ -79,13 +79,19 @@ class PositionIntegrator:
         self._ydot = None
         self.k = -1
 
-    def update(self, ydot):
+    def update(self, ydot, measured_position=None):
         """Consume ydot(k); return Y(k).
 
-        The first sample is ydot(0) at the known position Y(0) = q0.
+        The first sample is ydot(0) at the known position Y(0) = q0.  With
+        ``measured_position`` (an encoder, shape (P,)), Y(k) is that
+        measurement instead of the integral, and the prediction (7.5) starts
+        from the measured Y(k-1).
         """
         ydot = np.asarray(ydot, dtype=float)
-        if self._ydot is None:
+        if measured_position is not None:
+            self._Y_prev = self.position if self._ydot is not None else self._q0.copy()
+            self.position = np.asarray(measured_position, dtype=float).copy()
+        elif self._ydot is None:
             # Y(0) = q0 (known rest position)
             self._Y_prev = self._q0.copy()
             self.position = self._q0.copy()

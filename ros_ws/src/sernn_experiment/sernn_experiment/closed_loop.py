@@ -162,7 +162,7 @@ def run(scenario, progress=None):
         weights = net.weights
         snapshot = {'A': weights['A'], 'B': weights['B'], 'C': weights['C'],
                     'E_o': net.prediction_error.copy()}
-        u = ctrl.compute(k, y, snapshot)
+        u = ctrl.compute(k, y, snapshot, position_k=sim.measured_position)
         info = ctrl.last
         log['Y'][k], log['q_d'][k], log['qd_d'][k] = info['Y'], info['q_d'], info['qd_d']
         log['u'][k] = u

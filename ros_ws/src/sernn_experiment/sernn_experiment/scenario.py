@@ -189,7 +189,10 @@ class Scenario:
                     torque_limit=sim_cfg.effort_limit.tolist(),
                     activation_a=ident_cfg.activation_a, activation_b=ident_cfg.activation_b,
                     dither_seed=seed, n_joints=sim_cfg.n)
-        ControllerConfig.from_dict(ctrl)      # validate now
+        ctrl_cfg = ControllerConfig.from_dict(ctrl)      # validate now
+        if ctrl_cfg.position_source == 'measured' and not sim_cfg.publish_position:
+            raise ValueError("controller.position_source='measured' is not allowed without "
+                             'sim.publish_position: true (the encoder option of the sim)')
 
         from loq_controller.references import Reference
         Reference.from_dict(d['reference'], sim_cfg.initial_position)  # validate now

@@ -37,6 +37,8 @@ CONTROLLERS = {
     'pd': {'preset': 'default', 'mode': 'pd'},
     'computed_torque': {'preset': 'default', 'mode': 'computed_torque'},
 }
+#: the simulator's encoder option, used by the '+encoders' entries
+ENCODERS = {'publish_position': True, 'position_noise_variance': 1e-8}
 #: one measure added to the thesis law / removed from the default
 ABLATIONS = {
     'thesis+clip': {'preset': 'thesis', 'clip_torque': True},
@@ -64,6 +66,12 @@ ABLATIONS = {
                                   '_identifier': {'estimator': 'mrls', 'vff_gamma_min': 0.7}},
     'thesis+thesis_identifier': {'preset': 'thesis',
                                  '_identifier': {'estimator': 'mrls', 'vff_gamma_min': 0.7}},
+    # joint encoders (beyond the thesis): the sim publishes position (std 0.1 mrad)
+    # and the controller uses it instead of integrating the velocity
+    'loq_default+encoders': {'preset': 'default', 'position_source': 'measured',
+                             '_sim': ENCODERS},
+    'pd+encoders': {'preset': 'default', 'mode': 'pd', 'position_source': 'measured',
+                    '_sim': ENCODERS},
 }
 #: metrics tabulated (name, unit, lower is better)
 TABLE = (('rms_true_position', 'rad'), ('rms_estimated_position', 'rad'),
@@ -88,8 +96,9 @@ def _run_one(task):
     ref = load_scenario(reference).reference
     ctrl = dict(ALL_CONTROLLERS[controller])
     ident = ctrl.pop('_identifier', None)
+    sim = ctrl.pop('_sim', None)
     sc = base.with_changes(seed=seed, reference=ref, duration=duration, controller=ctrl,
-                           identifier={'overrides': ident} if ident else None,
+                           identifier={'overrides': ident} if ident else None, sim=sim,
                            name=f'{condition}/{reference}/{controller}/{seed}')
     t0 = time.perf_counter()
     try:
