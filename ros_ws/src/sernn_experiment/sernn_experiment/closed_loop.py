@@ -26,6 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sernn_ident.divergence import diverged
+
 from .metrics import compute_metrics
 from .scenario import Scenario, load_scenario
 
@@ -42,20 +44,13 @@ def build_identifier(scenario):
     """
     from sernn_ident.config import load_preset
     from sernn_ident.network import SingleLayerSERNN
+    from sernn_ident.weights import initial_weights
 
     ident = scenario.identifier
     cfg = load_preset(ident['preset']).replace(**ident['overrides'])
     n = len(scenario.controller['q0'])
-    init = ident['initial_weights']
-    if init == 'random':
-        # the sernn_ident node's rule: scale * N(0, 1), A, B, C in that order
-        rng = np.random.default_rng(scenario.seed)
-        scale = ident['initial_weights_scale']
-        init = {name: scale * rng.standard_normal((n, n)) for name in ('A', 'B', 'C')}
-    elif init == 'zero':
-        init = {name: np.zeros((n, n)) for name in ('A', 'B', 'C')}
-    elif init == 'IV':
-        init = np.random.default_rng(scenario.seed)
+    init = initial_weights(ident['initial_weights'], n, seed=scenario.seed,
+                           scale=ident['initial_weights_scale'])
     return SingleLayerSERNN(n_outputs=n, n_inputs=n, config=cfg, initial_weights=init)
 
 
@@ -104,14 +99,6 @@ class RunResult:
     fallbacks: int
 
 
-def _diverged(net, weight_limit, trace_limit):
-    """The sernn_ident node's divergence test on a network."""
-    values = np.concatenate([w.ravel() for w in net.weights.values()])
-    traces = np.concatenate([np.ravel(t) for t in net.covariance_trace.values()])
-    return (not np.all(np.isfinite(values)) or not np.all(np.isfinite(traces))
-            or np.max(np.abs(values)) > weight_limit or np.max(traces) > trace_limit)
-
-
 def run(scenario, progress=None):
     """Run one scenario in process.
 
@@ -154,7 +141,7 @@ def run(scenario, progress=None):
             net.update(y, y_des=ctrl.reference(k * sim.Ts)[1])
         else:
             net.update(y)
-        if _diverged(net, ident['weight_limit'], ident['covariance_trace_limit']):
+        if diverged(net, ident['weight_limit'], ident['covariance_trace_limit']):
             recoveries += 1
             net.load_state_dict(last_good)
         else:

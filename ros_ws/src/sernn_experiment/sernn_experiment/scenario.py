@@ -169,9 +169,10 @@ class Scenario:
         ident.setdefault('covariance_trace_limit', 1e12)
         ident.setdefault('overrides', {'network': 'single_layer'})
         ident.setdefault('y_des', 'reference')
-        if ident['initial_weights'] not in ('random', 'zero', 'I', 'II', 'III', 'IV'):
+        from sernn_ident.weights import INITIAL_WEIGHTS
+        if ident['initial_weights'] not in INITIAL_WEIGHTS:
             raise ValueError(f"identifier.initial_weights={ident['initial_weights']!r} is not "
-                             'allowed; expected one of random, zero, I, II, III, IV')
+                             f"allowed; expected one of {', '.join(INITIAL_WEIGHTS)}")
         if ident['y_des'] not in ('reference', 'none'):
             raise ValueError(f"identifier.y_des={ident['y_des']!r} is not allowed; expected "
                              'reference or none')

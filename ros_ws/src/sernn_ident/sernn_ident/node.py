@@ -39,11 +39,13 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from sernn_ident.config import load_preset
+from sernn_ident.divergence import diverged
 from sernn_ident.network import build_network
 from sernn_ident.node_parameters import (ParameterError, ParameterSpec, add_set_callback,
                                          declare)
 from sernn_ident.node_lifecycle import PublicationCounter, spin_node
 from sernn_ident.weight_snapshot import encode_snapshot
+from sernn_ident.weights import INITIAL_WEIGHTS, initial_weights
 
 PARAMETERS = (
     ParameterSpec('preset', 'recommended',
@@ -55,7 +57,7 @@ PARAMETERS = (
                   'initial weights: random (scale * N(0, 1) for A, B, C in that order, from '
                   'initial_weights_seed), zero, or the fixed sets I, II, III, or IV (random '
                   'set of the chapter-6 benchmarks, from initial_weights_seed)',
-                  choices=('random', 'zero', 'I', 'II', 'III', 'IV')),
+                  choices=INITIAL_WEIGHTS),
     ParameterSpec('initial_weights_seed', 0, 'seed of the random initial weights',
                   low=0, high=2**31 - 1),
     ParameterSpec('initial_weights_scale', 0.1,
@@ -186,18 +188,9 @@ class SernnIdentNode(Node):
         return y, u
 
     def _build_network(self, msg, n):
-        kind = self.params['initial_weights']
-        seed = self.params['initial_weights_seed']
-        if kind == 'random':
-            rng = np.random.default_rng(seed)
-            scale = self.params['initial_weights_scale']
-            initial = {name: scale * rng.standard_normal((n, n)) for name in ('A', 'B', 'C')}
-        elif kind == 'zero':
-            initial = {name: np.zeros((n, n)) for name in ('A', 'B', 'C')}
-        elif kind == 'IV':
-            initial = np.random.default_rng(seed)
-        else:
-            initial = kind
+        initial = initial_weights(self.params['initial_weights'], n,
+                                  seed=self.params['initial_weights_seed'],
+                                  scale=self.params['initial_weights_scale'])
         self.net = build_network(n, n, config=self.config, initial_weights=initial)
         self.joint_names = list(msg.name) or [f'joint_{i + 1}' for i in range(n)]
 
@@ -258,7 +251,8 @@ class SernnIdentNode(Node):
             self.net.update(y, y_des=y_des)
         else:
             self.net.update(y)
-        if self._diverged():
+        if diverged(self.net, self.params['weight_limit'],
+                    self.params['covariance_trace_limit']):
             self.recoveries += 1
             self.get_logger().error(
                 f'estimator diverged at sample {self.samples}; restored the last good '
@@ -279,14 +273,6 @@ class SernnIdentNode(Node):
         stamp_ns = stamp.sec * 1_000_000_000 + stamp.nanosec
         self.counter.publish(self.weights_pub, encode_snapshot(self.samples, stamp_ns, matrices))
         self.samples += 1
-
-    def _diverged(self):
-        weights = self.net.weights
-        values = np.concatenate([w.ravel() for w in weights.values()])
-        traces = np.concatenate([np.ravel(t) for t in self.net.covariance_trace.values()])
-        return (not np.all(np.isfinite(values)) or not np.all(np.isfinite(traces))
-                or np.max(np.abs(values)) > self.params['weight_limit']
-                or np.max(traces) > self.params['covariance_trace_limit'])
 
     def _publish_prediction(self, stamp, yhat):
         if stamp is None:

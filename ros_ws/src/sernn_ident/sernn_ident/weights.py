@@ -48,3 +48,37 @@ def weight_set(name, shapes, rng=None):
             raise ValueError(f'weight set {name!r} is not allowed; expected one of '
                              f'{", ".join(WEIGHT_SETS)}')
     return out
+
+
+#: Initial weights a node, a scenario or the in-process loop can ask for.
+INITIAL_WEIGHTS = ('random', 'zero') + WEIGHT_SETS
+
+
+def initial_weights(kind, n, seed=0, scale=0.1):
+    """Initial weights of the single-layer SERNN as the ``sernn_ident`` node builds them.
+
+    Parameters
+    ----------
+    kind : {'random', 'zero', 'I', 'II', 'III', 'IV'}
+        ``random``: ``scale * N(0, 1)`` for A, B, C in that order from
+        ``default_rng(seed)``; ``zero``: all zero; I-IV: the sets above (IV
+        from ``seed``).
+    n : int
+        P = M (joints).
+
+    Returns
+    -------
+    dict, str or numpy.random.Generator
+        What :func:`sernn_ident.network.build_network` takes as ``initial_weights``.
+    """
+    if kind == 'random':
+        rng = np.random.default_rng(seed)
+        return {name: scale * rng.standard_normal((n, n)) for name in ('A', 'B', 'C')}
+    if kind == 'zero':
+        return {name: np.zeros((n, n)) for name in ('A', 'B', 'C')}
+    if kind == 'IV':
+        return np.random.default_rng(seed)
+    if kind in WEIGHT_SETS:
+        return kind
+    raise ValueError(f'initial weights {kind!r} is not allowed; expected one of '
+                     f'{", ".join(INITIAL_WEIGHTS)}')
