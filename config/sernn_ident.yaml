@@ -4,8 +4,12 @@ sernn_ident:
   ros__parameters:
     use_sim_time: true
     preset: thesis_proposed      # config/presets/<name>.yaml, or a path to a preset YAML
-    # The LOQ controller needs the single-layer net of eq. 7.2 (A, B, C):
-    preset_overrides: '{network: single_layer}'
+    # The closed-loop identifier of the scenarios: the single-layer net of eq. 7.2
+    # (A, B, C: what the LOQ law needs), SRLS, VFF floored at 0.95, with the averaged
+    # signal of eq. 7.6 (y_des from /loq_controller/reference). The thesis's printed
+    # reading is '{network: single_layer}' (MRLS, gamma_min 0.7): with the pure law it
+    # diverged in every run measured (docs/results/chapter7.md).
+    preset_overrides: '{network: single_layer, estimator: srls, vff_gamma_min: 0.95, vff_signal: averaged}'
     initial_weights: random      # random | zero | I | II | III | IV
     initial_weights_seed: 0
     initial_weights_scale: 0.1

@@ -18,14 +18,15 @@ LISTED = ('mode', 'n_joints', 'Ts', 'q0', 'activation_a', 'activation_b', 'posit
 HEADER = """\
 # Parameters of the loq_controller node (written by scripts/write_controller_config.py
 # from the 'default' preset; every parameter: loq_controller/controller.py ControllerConfig).
-# Start: ros_ws/install/loq_controller/lib/loq_controller/loq_controller --ros-args --params-file config/loq_controller.yaml
+# Start: ros_ws/install/loq_controller/lib/loq_controller/loq_controller \\
+#            --ros-args --params-file config/loq_controller.yaml
 loq_controller:
   ros__parameters:
     use_sim_time: true
     preset: default              # default | thesis (the pure law of eq. 7.4, every extension off)
     # The start-up measures (startup, supervisor, dither, torque_rate_limit, ...) take
     # their values from the preset; set any of them here to override it.
-    reference_file: ''           # YAML with a 'reference:' mapping (e.g. a scenario file); '' = hold q0
+    reference_file: ''           # YAML with a 'reference:' mapping (a scenario file); '' = hold q0
     snapshot_timeout: 5.0        # [s wall] wait for the snapshot of the current sample
     max_snapshot_age: 10         # [samples] oldest snapshot used when the current one is late
     oracle_sim_params_file: ''   # mode computed_torque: the puma_sim params file

@@ -77,6 +77,7 @@ def test_loq_mode_applies_the_law_with_linearly_observed_targets():
     act = Activation(cfg.activation_a, cfg.activation_b)
     ydots = [rng.normal(size=3) * 0.3 for _ in range(3)]
     Y = np.zeros(3)
+    Y_prev_pos = Y
     for k, ydot in enumerate(ydots):
         snap = _snapshot(rng)
         u = ctrl.compute(k, ydot, snap)

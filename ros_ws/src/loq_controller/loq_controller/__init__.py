@@ -1,1 +1,4 @@
-"""Self-tuning linearly observed quadratic (LOQ) controller from SERNN weights (Son 1998, ch. 7)."""
+"""Self-tuning linearly observed quadratic (LOQ) controller from SERNN weights.
+
+Son (1998), chapter 7.
+"""

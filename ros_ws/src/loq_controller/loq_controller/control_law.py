@@ -30,6 +30,7 @@ import numpy as np
 # g and ginv are the identifier's: sernn_ident.activation.Activation
 # (the weights are only meaningful with the a, b they were trained with).
 
+
 def loq_target(A, C, E_o, ydot, v_d_next, p_next, p_d_next, rho):
     """The bracket r of the LOQ law: what ``B^T U`` should equal in v-space.
 

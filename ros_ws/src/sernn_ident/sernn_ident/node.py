@@ -136,8 +136,9 @@ class SernnIdentNode(Node):
             reference_qos = QoSProfile(depth=100, history=HistoryPolicy.KEEP_ALL,
                                        reliability=ReliabilityPolicy.RELIABLE,
                                        durability=DurabilityPolicy.TRANSIENT_LOCAL)
-            self.create_subscription(JointState, '/loq_controller/reference',
-                                     self.on_reference, reference_qos)
+            subscription = self.create_subscription(
+                JointState, '/loq_controller/reference', self.on_reference, reference_qos)
+            self.reference_topic = subscription.topic_name
             self.create_timer(0.005, self._process_pending,
                               clock=Clock(clock_type=ClockType.STEADY_TIME))
         # On the node clock: with use_sim_time, diagnostics follow the simulation
@@ -225,7 +226,9 @@ class SernnIdentNode(Node):
             y_des = self._reference_for(stamp)
             if y_des is None:
                 waited = (time.monotonic_ns() - received) * 1e-9
-                if len(self.pending) == 1 and waited < self.params['reference_timeout']:
+                publishing = self.count_publishers(self.reference_topic) > 0
+                if publishing and len(self.pending) == 1 \
+                        and waited < self.params['reference_timeout']:
                     return
                 self.missing_references += 1
                 self.get_logger().warn(
