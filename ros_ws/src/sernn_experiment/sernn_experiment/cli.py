@@ -8,6 +8,7 @@ Subcommands::
     sernn-experiment run SCENARIO [--out DIR] [--seed N] [--duration S] [--force]
                                   (the closed-loop experiment over DDS, recorded, with report)
     sernn-experiment report BAG [--out DIR]       (metrics, plots, report.md from a bag alone)
+    sernn-experiment sweep [--seeds N] [--quick] [--out DIR] ...  (in-process chapter-7 sweep)
     sernn-experiment recover BAG NEW_BAG_DIR        (a killed recorder's bag -> a complete bag)
 
 ROS arguments (``--ros-args ...``) are passed through to the node.
@@ -39,6 +40,9 @@ def main(argv=None):
     if command == 'report':
         from sernn_experiment.experiment_report import main as report
         return report(rest)
+    if command == 'sweep':
+        from sernn_experiment.sweep import main as sweep
+        return sweep(rest)
     if command == 'info':
         from sernn_experiment.bag_reader import main as info
         return info(rest)
