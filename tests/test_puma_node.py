@@ -155,6 +155,10 @@ def test_realtime_silent_controller_leads_to_safe_stop(launch, test_node, safe_s
     timer = test_node.node.create_timer(0.01, send)
     wait_for(lambda: any(np.abs(m.velocity).max() > 0.05 for m in truth.messages), 20,
              what='the arm moving under commands')
+    # The commands must have been taken (state running) before they stop: with
+    # safe_stop zero_torque the arm also moves before the first command arrives.
+    wait_for(lambda: any(_diag(m)['state'] == 'running' for m in diagnostics.messages), 20,
+             what='the sim running on the commands')
     sending['on'] = False
     timer.cancel()
     wait_for(lambda: any(_diag(m)['state'] == 'safe_stop' and int(_diag(m)['safe_stops']) >= 1

@@ -244,16 +244,13 @@ class LoqControllerNode(Node):
     def on_weights(self, msg):
         try:
             snapshot = decode_snapshot(msg)
-            for name in ('A', 'B', 'C', 'E_o'):
-                snapshot[name]
-        except (SnapshotError, KeyError) as error:
+            missing = [name for name in ('A', 'B', 'C', 'E_o') if name not in snapshot.matrices]
+            if missing:
+                raise SnapshotError(f'blocks {missing} missing')
+        except SnapshotError as error:
             self.counts['rejected_snapshots'] += 1
             self.get_logger().warn(f'/sernn/weights rejected: {error}',
                                    throttle_duration_sec=1.0)
-            return
-        if snapshot.stamp_ns <= self.last_stamp and self.last_stamp >= 0 \
-                and snapshot.stamp_ns not in self.pending_states:
-            self._remember(snapshot)
             return
         self._remember(snapshot)
         self._process()
@@ -265,7 +262,7 @@ class LoqControllerNode(Node):
 
     # -- one command per state, in order ---------------------------------------
 
-    def _process(self, timed_out=False):
+    def _process(self):
         while self.pending_states:
             stamp, (msg, received) = next(iter(self.pending_states.items()))
             snapshot = self.snapshots.get(stamp)
@@ -280,7 +277,7 @@ class LoqControllerNode(Node):
 
     def on_timeout_check(self):
         if self.pending_states:
-            self._process(timed_out=True)
+            self._process()
 
     def _fallback_snapshot(self, stamp):
         """Newest snapshot not older than max_snapshot_age samples, else None."""
