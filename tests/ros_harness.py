@@ -203,8 +203,19 @@ class TestNode:
             depth=depth, history=HistoryPolicy.KEEP_LAST,
             reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT)
         collector = MessageCollector()
-        self.node.create_subscription(msg_type, topic, collector, qos, raw=raw)
+        collector.subscription = self.node.create_subscription(
+            msg_type, topic, collector, qos, raw=raw)
         return collector
+
+    def wait_for_match(self, collector, timeout, count=1):
+        """Wait until ``collector``'s subscription is matched with ``count`` publishers.
+
+        (The graph can show a publisher before DDS has matched it: a message
+        it sends in between is lost to this subscription.)
+        """
+        subscription = collector.subscription
+        return wait_for(lambda: subscription.get_publisher_count() >= count, timeout,
+                        what=f'{count} matched publisher(s) on {subscription.topic_name}')
 
     def publisher(self, topic, msg_type, depth=100):
         return self.node.create_publisher(msg_type, topic, depth)

@@ -82,7 +82,7 @@ def test_replay_into_a_fresh_identifier_reproduces_its_snapshots(two_runs, launc
     recorded = payloads(first / 'bag', '/sernn/weights')
     weights = test_node.collect('/sernn/weights', Float64MultiArray, depth=5000, raw=True)
     launch('sernn_ident', 'sernn_ident', params_file=first / 'params' / 'sernn_ident.yaml')
-    test_node.wait_for_publishers('/sernn/weights', timeout=30.0)
+    test_node.wait_for_match(weights, timeout=30.0)     # no snapshot may be lost to us
     player = launch('sernn_experiment', 'sernn_replay',
                     args=[str(first / 'bag'), '--lockstep', '--wait-for-subscribers', '30',
                           '--topics', '/joint_states', '/loq_controller/reference', '/clock'])

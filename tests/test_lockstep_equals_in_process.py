@@ -28,6 +28,7 @@ def run_over_dds(launch, test_node, scenario, directory, test_readers=1):
     states = test_node.collect('/joint_states', JointState, depth=5000)
     nodes = [launch('sernn_ident', 'sernn_ident', params_file=paths['sernn_ident']),
              launch('loq_controller', 'loq_controller', params_file=paths['loq_controller'])]
+    test_node.wait_for_match(commands, timeout=30.0)    # no command may be lost to us
     sim = launch('puma_sim', 'puma_sim', params_file=paths['puma_sim'])
     samples = int(round(scenario.duration / 0.01))
     assert sim.wait(timeout=120) == 0, 'puma_sim did not finish its run'

@@ -226,9 +226,10 @@ class SernnIdentNode(Node):
             y_des = self._reference_for(stamp)
             if y_des is None:
                 waited = (time.monotonic_ns() - received) * 1e-9
+                # Wait even if newer states are queued (a lockstep replay sends them
+                # in bursts): updating without y_des would change the result.
                 publishing = self.count_publishers(self.reference_topic) > 0
-                if publishing and len(self.pending) == 1 \
-                        and waited < self.params['reference_timeout']:
+                if publishing and waited < self.params['reference_timeout']:
                     return
                 self.missing_references += 1
                 self.get_logger().warn(
