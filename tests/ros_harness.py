@@ -225,6 +225,12 @@ class TestNode:
         return wait_for(lambda: self.node.count_publishers(topic) >= count, timeout,
                         what=f'{count} publisher(s) on {topic}')
 
+    @staticmethod
+    def wait_for_publisher_match(publisher, timeout, count=1):
+        """Wait until ``publisher`` is matched with ``count`` subscriptions."""
+        return wait_for(lambda: publisher.get_subscription_count() >= count, timeout,
+                        what=f'{count} matched subscription(s) on {publisher.topic_name}')
+
     def wait_for_subscribers(self, topic, timeout, count=1):
         return wait_for(lambda: self.node.count_subscribers(topic) >= count, timeout,
                         what=f'{count} subscriber(s) on {topic}')

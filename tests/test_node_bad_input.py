@@ -61,8 +61,8 @@ def test_identifier_skips_bad_measurements_keeps_weights_and_reports(launch, tes
     clock = SimClock(test_node)
     ident = launch('sernn_ident', 'sernn_ident', params_file=CONFIG_DIR / 'sernn_ident.yaml',
                    params={'diagnostics_period': 0.01})
-    test_node.wait_for_subscribers('/joint_states', timeout=30.0)
-    test_node.wait_for_publishers('/sernn/weights', timeout=30.0)
+    test_node.wait_for_publisher_match(publisher, timeout=30.0)
+    test_node.wait_for_match(weights, timeout=30.0)
     good = [state(k, [0.1 * k, -0.05 * k, 0.02]) for k in range(3)]
     bad = [state(3, [np.nan, 0.0, 0.0]),            # non-finite
            state(4, [0.0, 0.0]),                     # wrong size
@@ -96,8 +96,10 @@ def test_controller_waits_for_the_snapshot_of_its_own_sample(launch, test_node):
     controller = launch('loq_controller', 'loq_controller',
                         params_file=CONFIG_DIR / 'loq_controller.yaml',
                         params={'snapshot_timeout': 30.0})
-    test_node.wait_for_subscribers('/sernn/weights', timeout=30.0)
-    test_node.wait_for_publishers('/effort_controller/commands', timeout=30.0)
+    for publisher in (states, snapshots):
+        test_node.wait_for_publisher_match(publisher, timeout=30.0)
+    test_node.wait_for_match(commands, timeout=30.0)
+    test_node.wait_for_match(diagnostics, timeout=30.0)
 
     rng = np.random.default_rng(5)
     A, B, C = np.eye(3) * 0.9, np.eye(3) * 0.01 + 0.001 * rng.standard_normal((3, 3)), np.zeros(
