@@ -34,7 +34,6 @@ the simulator and identifier sections; ``dither_seed`` from ``seed``.
 """
 
 import copy
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -47,16 +46,9 @@ _IDENT_KEYS = ('preset', 'initial_weights', 'initial_weights_scale', 'overrides'
 
 
 def scenarios_dir():
-    """``<repo>/config/scenarios`` ($SERNN_ROS_ROOT first, then up from this file)."""
-    root = os.environ.get('SERNN_ROS_ROOT')
-    if root and (Path(root) / 'config' / 'scenarios').is_dir():
-        return Path(root) / 'config' / 'scenarios'
-    here = Path(os.path.realpath(__file__)).parent
-    for parent in [here, *here.parents]:
-        cand = parent / 'config' / 'scenarios'
-        if cand.is_dir():
-            return cand
-    raise FileNotFoundError('config/scenarios not found (set SERNN_ROS_ROOT)')
+    """``config/scenarios`` (see :func:`sernn_ident.config.config_dir`)."""
+    from sernn_ident.config import config_dir
+    return config_dir('scenarios', 'sernn_experiment')
 
 
 @dataclass

@@ -192,21 +192,40 @@ class IdentifierConfig:
         return IdentifierConfig.from_dict(d)
 
 
-def presets_dir():
-    """Directory of the YAML presets: ``<repo>/config/presets``.
+def config_dir(sub, package, marker=None):
+    """A folder of the project's ``config/`` (``presets``, ``scenarios``).
 
-    Looks at ``$SERNN_ROS_ROOT/config/presets`` first, then walks up from this
-    file (the colcon symlink install resolves into the source tree).
+    Looked for in ``$SERNN_ROS_ROOT/config/<sub>``, then in the installed
+    ``share/<package>/config/<sub>`` (ament index: a plain ``colcon build``),
+    then up from this file (a symlink install resolves into the source tree).
+    ``marker``: a file the folder must contain.
     """
+    def ok(path):
+        return path.is_dir() and (marker is None or (path / marker).exists())
+
+    candidates = []
     root = os.environ.get('SERNN_ROS_ROOT')
-    if root and (Path(root) / 'config' / 'presets').is_dir():
-        return Path(root) / 'config' / 'presets'
+    if root:
+        candidates.append(Path(root) / 'config' / sub)
+    try:
+        from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
+        try:
+            candidates.append(Path(get_package_share_directory(package)) / 'config' / sub)
+        except PackageNotFoundError:
+            pass
+    except ImportError:
+        pass
     here = Path(os.path.realpath(__file__)).parent
-    for parent in [here, *here.parents]:
-        cand = parent / 'config' / 'presets'
-        if cand.is_dir() and (cand / 'thesis_proposed.yaml').exists():
-            return cand
-    raise FileNotFoundError('config/presets not found (set SERNN_ROS_ROOT)')
+    candidates += [parent / 'config' / sub for parent in [here, *here.parents]]
+    for candidate in candidates:
+        if ok(candidate):
+            return candidate
+    raise FileNotFoundError(f'config/{sub} not found (set SERNN_ROS_ROOT to the repository)')
+
+
+def presets_dir():
+    """Directory of the YAML presets: ``config/presets`` (see :func:`config_dir`)."""
+    return config_dir('presets', 'sernn_ident', marker='thesis_proposed.yaml')
 
 
 def load_preset(name_or_path):
