@@ -18,6 +18,7 @@ import dataclasses
 
 import numpy as np
 from sernn_ident.activation import Activation
+from sernn_ident.config import check_choices
 
 from .baselines import ComputedTorqueController, PDController
 from .control_law import loq_control, loq_target
@@ -173,11 +174,7 @@ class ControllerConfig:
 
     def validate(self):
         """Check every parameter; raise ``ValueError`` naming key, value and what is allowed."""
-        for key, allowed in _CHOICES.items():
-            value = getattr(self, key)
-            if value not in allowed:
-                raise ValueError(f'{key}={value!r} is not allowed; expected one of '
-                                 f'{", ".join(allowed)}')
+        check_choices(self, _CHOICES)
 
         def is_num(v):
             return isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v)

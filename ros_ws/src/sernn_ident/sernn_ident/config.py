@@ -27,6 +27,18 @@ _CHOICES = {
 }
 
 
+def check_choices(config, choices):
+    """Raise ``ValueError`` naming the first attribute of ``config`` not in its choices.
+
+    ``choices``: ``{attribute: allowed values}``.
+    """
+    for key, allowed in choices.items():
+        value = getattr(config, key)
+        if value not in allowed:
+            raise ValueError(f'{key}={value!r} is not allowed; expected one of '
+                             f'{", ".join(allowed)}')
+
+
 @dataclasses.dataclass
 class IdentifierConfig:
     """All options of a SERNN / conventional identifier.
@@ -110,11 +122,7 @@ class IdentifierConfig:
 
     def validate(self):
         """Check every option; raise ``ValueError`` naming key, value and what is allowed."""
-        for key, allowed in _CHOICES.items():
-            value = getattr(self, key)
-            if value not in allowed:
-                raise ValueError(f'{key}={value!r} is not allowed; expected one of '
-                                 f'{", ".join(allowed)}')
+        check_choices(self, _CHOICES)
 
         def check(key, ok, what):
             value = getattr(self, key)

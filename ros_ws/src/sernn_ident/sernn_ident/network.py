@@ -234,6 +234,22 @@ class _Network:
         self.update(y, **extra)
         return self.predict(u)
 
+    def _begin_update(self, y, y_nn, y_des, u):
+        """Count the sample; return (first sample?, the averaged-forgetting signals).
+
+        Before a regressor exists (the first sample) the update only fills the
+        state: the output layer's forgetting rule is primed with y(k), and
+        E_o(k) = 0.
+        """
+        avg = self._avg_signals(y, y_nn, y_des, u)
+        self.sample_count += 1
+        if self._x_o is None:
+            self._output.est.prime(signal=y, avg=avg)
+            self._y = y
+            self.prediction_error = np.zeros(self.P)
+            return True, avg
+        return False, avg
+
     def _avg_signals(self, y, y_nn, y_des, u):
         """(s, u) of eq. 7.6 for the output layer, or None."""
         if self.cfg.vff_signal != 'averaged' or self.cfg.forgetting != 'variable':
@@ -291,13 +307,8 @@ class SingleLayerSERNN(_Network):
             (default: y) and the input channel per output (default: u(k-1)).
         """
         y = _as_vector('y', y, self.P)
-        avg = self._avg_signals(y, y_nn, y_des, u)
-        self.sample_count += 1
-        if self._x_o is None:
-            # first sample: only fill the state
-            self._output.est.prime(signal=y, avg=avg)
-            self._y = y
-            self.prediction_error = np.zeros(self.P)
+        first, avg = self._begin_update(y, y_nn, y_des, u)
+        if first:
             return
         self._yhat = self._yhat_next
         self._output.train(self._x_o, y, signal=y, avg=avg)
@@ -369,12 +380,8 @@ class TwoLayerSERNN(_Network):
             used by the output layer.
         """
         y = _as_vector('y', y, self.P)
-        avg = self._avg_signals(y, y_nn, y_des, u)
-        self.sample_count += 1
-        if self._x_o is None:
-            self._output.est.prime(signal=y, avg=avg)
-            self._y = y
-            self.prediction_error = np.zeros(self.P)
+        first, avg = self._begin_update(y, y_nn, y_des, u)
+        if first:
             return
         x_o = self._x_o
         Y_h_prev = self._Y_h                                   # Y_h(k-1)
@@ -457,12 +464,8 @@ class ConventionalRNN(_Network):
     def update(self, y, y_nn=None, y_des=None, u=None):
         """Train on y(k): output layer, then hidden layer on its teaching signal (5.5.2)."""
         y = _as_vector('y', y, self.P)
-        avg = self._avg_signals(y, y_nn, y_des, u)
-        self.sample_count += 1
-        if self._x_o is None:
-            self._output.est.prime(signal=y, avg=avg)
-            self._y = y
-            self.prediction_error = np.zeros(self.P)
+        first, avg = self._begin_update(y, y_nn, y_des, u)
+        if first:
             return
         x_o = self._x_o
         self._yhat = self._yhat_next
