@@ -222,8 +222,16 @@ def _set(test_node, name, value):
     wait_for(lambda: client.wait_for_service(timeout_sec=0.1), STARTUP, what='set_parameters')
     request = SetParameters.Request(parameters=[Parameter(
         name=name, value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value))])
-    future = client.call_async(request)
-    wait_for(future.done, 10, what='set_parameters response')
+    # A service response sent before the client's response reader is matched is
+    # lost (a known DDS service race): send the (idempotent) request again.
+    for _ in range(5):
+        future = client.call_async(request)
+        try:
+            wait_for(future.done, 2.0, what='set_parameters response')
+            break
+        except TimeoutError:
+            continue
+    wait_for(future.done, 2.0, what='set_parameters response')
     return future.result().results[0]
 
 

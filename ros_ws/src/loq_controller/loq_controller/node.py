@@ -50,13 +50,13 @@ from loq_controller.controller import PRESETS, ControllerConfig, LoqController
 from loq_controller.references import Reference
 
 #: QoS of the lockstep chain (state -> snapshot -> command): reliable,
-#: volatile (a restarted node must not replay old commands), deep enough that
-#: a burst is never dropped.  Start-up order is the sim's job: it publishes
-#: state 0 only once its publisher and subscription are matched.
-LOCKSTEP_QOS = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST,
+#: volatile (a restarted node must not replay old commands), keep-all so that a
+#: slow reader (a recorder) is waited for, never overrun.  Start-up order is the
+#: sim's job: it publishes state 0 only once its publisher and subscription are matched.
+LOCKSTEP_QOS = QoSProfile(depth=100, history=HistoryPolicy.KEEP_ALL,
                           reliability=ReliabilityPolicy.RELIABLE)
 #: QoS of /loq_controller/reference (see the module docstring).
-REFERENCE_QOS = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST,
+REFERENCE_QOS = QoSProfile(depth=100, history=HistoryPolicy.KEEP_ALL,
                            reliability=ReliabilityPolicy.RELIABLE,
                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
@@ -174,7 +174,7 @@ class LoqControllerNode(Node):
         self.reference_pub = self.create_publisher(
             JointState, '/loq_controller/reference', REFERENCE_QOS)
         self.estimate_pub = self.create_publisher(
-            JointState, '/loq_controller/state_estimate', 100)
+            JointState, '/loq_controller/state_estimate', LOCKSTEP_QOS)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self.create_subscription(JointState, '/joint_states', self.on_joint_states, LOCKSTEP_QOS)
         self.create_subscription(Float64MultiArray, '/sernn/weights', self.on_weights,

@@ -90,7 +90,9 @@ from .config import SimulatorConfig, check_value, parameter_specs
 from .simulator import ArmSimulator
 
 EXIT_OK, EXIT_CONFIG = 0, 2
-RELIABLE = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST,
+#: Reliable and keep-all: a slow reader (a recorder) holds the writer back through
+#: DDS flow control instead of losing samples (SPEC: recording loses nothing).
+RELIABLE = QoSProfile(depth=100, history=HistoryPolicy.KEEP_ALL,
                       reliability=ReliabilityPolicy.RELIABLE)
 
 
@@ -144,8 +146,9 @@ class PumaSimNode(Node):
 
         self.state_pub = self.create_publisher(JointState, '/joint_states', RELIABLE)
         self.truth_pub = self.create_publisher(JointState, '/puma/ground_truth', RELIABLE)
-        self.clock_pub = self.create_publisher(Clock, '/clock', 10)
-        self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        # (a keep-last-10 /clock writer dropped samples to a busy recorder under load)
+        self.clock_pub = self.create_publisher(Clock, '/clock', RELIABLE)
+        self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', RELIABLE)
         self.command_sub = self.create_subscription(
             Float64MultiArray, '/effort_controller/commands', self._on_command, RELIABLE)
         self.add_on_set_parameters_callback(self._check_parameters)
@@ -306,7 +309,7 @@ class PumaSimNode(Node):
 
     def _finish(self, code):
         self._publish_diagnostics()
-        for publisher in (self.state_pub, self.truth_pub, self.diag_pub):
+        for publisher in (self.state_pub, self.truth_pub, self.clock_pub, self.diag_pub):
             publisher.wait_for_all_acked(Duration(seconds=2.0))
         if not self.done.done():
             self.done.set_result(code)
