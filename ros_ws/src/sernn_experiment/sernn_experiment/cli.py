@@ -1,4 +1,4 @@
-"""``sernn-experiment``: one command for the bag tools (and, later, the experiment runner).
+"""``sernn-experiment``: one command for the bag tools, the experiment runner and the sweep.
 
 Subcommands::
 
