@@ -188,14 +188,26 @@ def test_starts_alone_with_the_default_params_file(launch, test_node):
 
 
 def test_position_measurement_is_published_only_when_configured(launch, test_node):
+    # noise on both streams, so that publishing the true state instead of the
+    # measurement (or one stream's noise on the other) fails
     truth = test_node.collect('/puma/ground_truth', JointState)
-    params = dict(BASE, duration=0.05, publish_position=True, initial_position=[0.1, 0.2, 0.3])
-    states, _ = run_lockstep(launch, test_node, params, torque_sequence(5).tolist())
+    params = dict(BASE, duration=0.05, publish_position=True, initial_position=[0.1, 0.2, 0.3],
+                  position_noise_variance=1e-4, velocity_noise_variance=0.01, noise_seed=7)
+    torques = torque_sequence(5)
+    states, _ = run_lockstep(launch, test_node, params, torques.tolist())
     truth.wait_for_count(6, timeout=10)
-    for state, true_state in zip(states, truth.messages):
-        assert np.array_equal(state.position, true_state.position)     # no position noise
-        assert np.array_equal(state.velocity, true_state.velocity)     # no velocity noise
-    assert list(states[0].position) == [0.1, 0.2, 0.3]
+    sim = ArmSimulator(SimulatorConfig.from_dict(params))
+    expected = [sim.measured_position]
+    for tau in torques:
+        sim.step(tau)
+        expected.append(sim.measured_position)
+    measured = np.array([s.position for s in states])
+    true = np.array([t.position for t in truth.messages[:6]])
+    assert np.array_equal(measured, np.array(expected))          # the core's noisy draw
+    np.testing.assert_array_equal(true[0], [0.1, 0.2, 0.3])
+    error = measured - true
+    assert np.all(error != 0.0)                                  # not the true position
+    assert 0.003 < np.std(error) < 0.03                          # std 0.01 rad, not 0.1 (velocity)
 
 
 def test_lockstep_startup_timeout_publishes_state_0_without_controller(launch, test_node):
