@@ -2,15 +2,12 @@
 
 from pathlib import Path
 import sys
-import threading
-import time
 
 import pytest
 
 PACKAGE_DIR = Path(__file__).resolve().parents[1] / 'ros_ws' / 'src' / 'sernn_experiment'
 sys.path.insert(0, str(PACKAGE_DIR))
 
-from ros_harness import wait_for  # noqa: E402
 from sernn_experiment.bag_reader import read_messages  # noqa: E402
 from sernn_experiment.bag_writer import write_to  # noqa: E402
 
@@ -83,37 +80,72 @@ def test_lockstep_replay_gives_the_same_payloads_in_order_and_the_clock(
           f'identical and in order; {len(stamps)} /clock messages = the log times')
 
 
-def test_timed_replay_keeps_the_recorded_spacing_scaled_by_rate(launch, test_node, tmp_path):
-    from sensor_msgs.msg import JointState
-
+def test_timed_replay_delivers_every_payload_in_order(launch, test_node, tmp_path):
     bag = tmp_path / 'timed_bag'
     make_bag(bag, count=100, period_ns=10_000_000)  # 0.99 s of log time
     expected = expected_payloads(bag)
-    arrivals = []
-    lock = threading.Lock()
-
-    def on_message(data):
-        with lock:
-            arrivals.append((time.monotonic(), data))
-
-    from rclpy.qos import QoSProfile, ReliabilityPolicy
-    test_node.node.create_subscription(
-        JointState, '/joint_states', on_message,
-        QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE), raw=True)
-    for topic, typ in message_types().items():
-        if topic != '/joint_states':
-            test_node.collect(topic, typ, depth=1000, raw=True)
+    collectors = {t: test_node.collect(t, typ, depth=1000, raw=True)
+                  for t, typ in message_types().items()}
     player = launch('sernn_experiment', 'sernn_replay',
                     args=[bag, '--rate', '2.0', '--clock', 'none',
                           '--wait-for-subscribers', '20'])
-    wait_for(lambda: len(arrivals) >= 100, timeout=30, what='100 joint states')
+    collectors['/joint_states'].wait_for_count(100, timeout=30, what='100 joint states')
     assert player.wait(timeout=20) == 0
-    with lock:
-        span = arrivals[-1][0] - arrivals[0][0]
-        payloads = [d for _, d in arrivals]
-    print(f'\nreplay (rate 2.0): 0.99 s of log time played in {span:.3f} s')
-    assert payloads == expected['/joint_states']
-    assert 0.45 <= span <= 2.0
+    assert collectors['/joint_states'].messages == expected['/joint_states']
+
+
+def test_timed_replay_publishes_each_message_at_its_log_time_over_rate(
+        ros_domain, tmp_path, monkeypatch):
+    """The pacing, on a stand-in steady clock: message i goes out at start + (t_i - t_0) / rate.
+
+    The stand-in clock advances only when the player sleeps, so the test reads
+    the player's schedule itself (no wall-clock measurement); each message is
+    preceded by a /clock message carrying its log time (``--clock log_time``).
+    """
+    import rclpy
+    from rclpy.clock import ClockType
+    from rclpy.time import Time
+
+    from sernn_experiment import replay
+
+    start = 5_000_000_000
+    now = [start]
+
+    class SteadyClock:
+        def __init__(self, clock_type=None):
+            assert clock_type == ClockType.STEADY_TIME
+
+        def now(self):
+            return Time(nanoseconds=now[0], clock_type=ClockType.STEADY_TIME)
+
+        def sleep_until(self, until):
+            now[0] = max(now[0], until.nanoseconds)
+
+    bag = tmp_path / 'paced_bag'
+    rows = sorted(make_bag(bag, count=30, period_ns=10_000_000), key=lambda r: r[3])
+    monkeypatch.setattr(replay, 'Clock', SteadyClock)
+    context = rclpy.context.Context()
+    rclpy.init(context=context, domain_id=ros_domain)
+    player = None
+    sent = []
+    try:
+        player = replay.BagPlayer(bag, rate=2.0, clock='log_time', ack_timeout=1.0,
+                                  context=context)
+        player._publish = lambda publisher, data: sent.append(
+            (publisher.topic_name, now[0], data))
+        counts = player.play()
+    finally:
+        if player is not None:
+            player.destroy_node()
+        rclpy.try_shutdown(context=context)
+    assert counts == {'/diagnostics': 3, '/effort_controller/commands': 30, '/joint_states': 30}
+    expected = []
+    for topic, _, payload, log_time, _ in rows:
+        at = start + (log_time - T0) // 2                # rate 2.0: half the recorded spacing
+        expected += [('/clock', at, divmod(log_time, 1_000_000_000)), (topic, at, payload)]
+    got = [(topic, at, (data.clock.sec, data.clock.nanosec) if topic == '/clock' else data)
+           for topic, at, data in sent]
+    assert got == expected
 
 
 def test_player_rejects_bad_options(tmp_path):
