@@ -4,11 +4,13 @@ Two recorded runs of the same scenario and seed (3 node processes + the
 recorder over DDS, lockstep) must carry identical payloads on the data
 topics; replaying a run's /joint_states (and reference) into a fresh
 ``sernn_ident`` must reproduce the recorded weight snapshots exactly; and
-``report`` must recompute the run's metrics from the bag alone.
+``report`` must recompute the run's metrics from the bag alone, equal to the
+metrics' definitions evaluated here on the messages decoded by ``mcap_ros2``.
 """
 
 import json
 
+import numpy as np
 import pytest
 from std_msgs.msg import Float64MultiArray
 
@@ -64,11 +66,68 @@ def test_same_scenario_and_seed_give_identical_payloads(two_runs, topic):
     assert a == b
 
 
+def decoded(bag, topic):
+    """``topic``'s messages in the bag, decoded by ``mcap_ros2`` (not this repository's reader)."""
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    (path,) = bag.glob('*.mcap')
+    with open(path, 'rb') as stream:
+        reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+        return [m for _, _, _, m in reader.iter_decoded_messages(topics=[topic])]
+
+
+def independent_metrics(bag, settle_time=0.5):
+    """Metrics of the module docstring of ``sernn_experiment.metrics``, by hand from the bag.
+
+    Samples are joined on the header stamps of /puma/ground_truth (q),
+    /loq_controller/reference (q_d) and /loq_controller/state_estimate (Y);
+    the torque is the n-th /effort_controller/commands message for sample n.
+    """
+    def by_stamp(topic):
+        return {m.header.stamp.sec * 10 ** 9 + m.header.stamp.nanosec: m
+                for m in decoded(bag, topic)}
+
+    truth, reference = by_stamp('/puma/ground_truth'), by_stamp('/loq_controller/reference')
+    estimate = by_stamp('/loq_controller/state_estimate')
+    t0 = min(truth)
+    stamps = sorted(set(truth) & set(reference) & set(estimate))
+    q = np.array([truth[s].position for s in stamps])
+    q_d = np.array([reference[s].position for s in stamps])
+    Y = np.array([estimate[s].position for s in stamps])
+    u = np.array([m.data for m in decoded(bag, '/effort_controller/commands')])[:len(stamps)]
+    after = (np.array(stamps) - t0) / 1e9 >= settle_time
+
+    def rms(x):
+        return float(np.sqrt(np.mean(np.square(x))))
+
+    return {
+        'samples': len(stamps),
+        'rms_true_position': rms((q - q_d)[after]),
+        'rms_estimated_position': rms((Y - q_d)[after]),
+        'dead_reckoning_floor': rms((Y - q)[after]),
+        'torque_rms': rms(u),
+        'max_true_position_error': float(np.abs(q - q_d)[after].max()),
+        'per_joint_rms_true_position': np.sqrt(np.mean((q - q_d)[after] ** 2, axis=0)),
+        'per_joint_max_true_position_error': np.abs(q - q_d).max(axis=0),
+    }
+
+
 def test_report_from_the_bag_alone_recomputes_the_metrics(two_runs, tmp_path):
     _, (first, _), summaries = two_runs
     again = report_from_bag(first / 'bag', tmp_path)
     # (as JSON text: NaN, e.g. no payload event in 1.5 s, equals itself there)
     assert json.dumps(again['metrics']) == json.dumps(summaries[0]['metrics'])
+    # and the numbers are the metrics' definitions, computed here from the decoded messages
+    metrics, expected = again['metrics'], independent_metrics(first / 'bag')
+    assert metrics['samples'] == expected['samples'] == 151
+    for name in ('rms_true_position', 'rms_estimated_position', 'dead_reckoning_floor',
+                 'torque_rms', 'max_true_position_error'):
+        assert metrics[name] == pytest.approx(expected[name], rel=1e-12, abs=1e-15), name
+    per_joint = metrics['per_joint']
+    np.testing.assert_allclose(per_joint['rms_true_position'],
+                               expected['per_joint_rms_true_position'], rtol=1e-12)
+    np.testing.assert_allclose(per_joint['max_true_position_error'],
+                               expected['per_joint_max_true_position_error'], rtol=1e-12)
     assert (tmp_path / 'report.md').exists()
     assert {p.name for p in (tmp_path / 'plots').iterdir()} >= {
         'tracking.png', 'errors.png', 'torque_and_identification.png',
