@@ -21,7 +21,7 @@ sys.path.insert(0, str(PACKAGE_DIR))
 
 from ros_harness import executable, wait_for  # noqa: E402
 from sernn_experiment.bag_reader import bag_info, read_messages  # noqa: E402
-from sernn_experiment.bag_writer import type_description_hash  # noqa: E402
+from sernn_experiment.message_definitions import type_description_hash  # noqa: E402
 
 RATE_HZ = 1000.0
 DURATION_S = 5.0

@@ -21,8 +21,9 @@ PACKAGE_DIR = Path(__file__).resolve().parents[1] / 'ros_ws' / 'src' / 'sernn_ex
 sys.path.insert(0, str(PACKAGE_DIR))
 
 from sernn_experiment.bag_reader import bag_info, read_messages  # noqa: E402
-from sernn_experiment.bag_writer import (  # noqa: E402
-    BagWriter, message_definition, type_description_hash, write_to)
+from sernn_experiment.bag_writer import BagWriter, write_to  # noqa: E402
+from sernn_experiment.message_definitions import (  # noqa: E402
+    message_definition, type_description_hash)
 
 SEPARATOR = '=' * 80
 

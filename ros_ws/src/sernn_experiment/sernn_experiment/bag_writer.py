@@ -6,11 +6,12 @@ writes too:
 * MCAP profile ``ros2``; one schema per message type, named ``pkg/msg/Type``,
   encoding ``ros2msg``, whose data is the type's ``.msg`` text followed by each
   nested type once, as ``"\\n" + "=" * 80 + "\\nMSG: pkg/Type\\n" + text``
-  (:func:`message_definition`, the same walk as rosbag2_storage_mcap's
-  ``MessageDefinitionCache``);
+  (:func:`sernn_experiment.message_definitions.message_definition`);
 * one channel per topic, message encoding ``cdr``, channel metadata
   ``offered_qos_profiles`` (the YAML that rosbag2 writes for a list of QoS
-  profiles) and ``topic_type_hash`` (``RIHS01_<sha256 hex>``);
+  profiles, :mod:`sernn_experiment.offered_qos`) and ``topic_type_hash``
+  (``RIHS01_<sha256 hex>``,
+  :func:`sernn_experiment.message_definitions.type_description_hash`);
 * per message: log time = receive time, publish time = send time (ns since the
   epoch), the payload untouched;
 * chunked, zstd-compressed, with message indexes, a summary and statistics;
@@ -31,10 +32,7 @@ Example
 ...     bag.write('/chatter', cdr_bytes, log_time_ns, publish_time_ns)
 """
 
-import functools
-import json
 import os
-import re
 import threading
 import time
 from pathlib import Path
@@ -43,222 +41,16 @@ import mcap
 from mcap.writer import CompressionType, Writer
 import yaml
 
-__all__ = [
-    'BagWriter', 'DEFAULT_OFFERED_QOS', 'METADATA_VERSION', 'message_definition',
-    'offered_qos_yaml', 'qos_profile_to_dict', 'recover', 'type_description_hash', 'write_to',
-]
+from sernn_experiment.message_definitions import (
+    message_definition, split_type_name, type_description_hash)
+from sernn_experiment.offered_qos import DEFAULT_OFFERED_QOS, offered_qos_yaml, qos_profile_to_dict
+
+__all__ = ['BagWriter', 'METADATA_VERSION', 'recover', 'write_to']
 
 #: rosbag2 BagMetadata version written (the one of ROS 2 Jazzy).
 METADATA_VERSION = 9
 #: ``ros_distro`` written into metadata.yaml.
 ROS_DISTRO = 'jazzy'
-#: rmw's "infinite" duration, as rosbag2 writes it.
-INFINITE_DURATION = {'sec': 9223372036, 'nsec': 854775807}
-#: What a default rclpy/rclcpp publisher offers, as seen through the graph in
-#: Jazzy with Fast DDS (history and depth are not propagated: ``unknown``, 0).
-DEFAULT_OFFERED_QOS = {
-    'history': 'unknown',
-    'depth': 0,
-    'reliability': 'reliable',
-    'durability': 'volatile',
-    'deadline': dict(INFINITE_DURATION),
-    'lifespan': dict(INFINITE_DURATION),
-    'liveliness': 'automatic',
-    'liveliness_lease_duration': dict(INFINITE_DURATION),
-    'avoid_ros_namespace_conventions': False,
-}
-
-_SEPARATOR = '=' * 80
-# rosbag2_storage_mcap's patterns: a type name, and a field's type in a .msg.
-_TYPENAME_RE = re.compile(r'^([a-zA-Z][a-zA-Z0-9_]*)/((?:msg|srv)/)?([a-zA-Z][a-zA-Z0-9_]*)$')
-_MSG_FIELD_TYPE_RE = re.compile(r'(?:^|\n)\s*([a-zA-Z0-9_/]+)(?:\[[^\]]*\])?\s+')
-_PRIMITIVE_TYPES = frozenset({
-    'bool', 'byte', 'char', 'float32', 'float64', 'int8', 'uint8', 'int16', 'uint16',
-    'int32', 'uint32', 'int64', 'uint64', 'string'})
-
-
-# --------------------------------------------------------------------------- definitions
-
-def _split_type_name(type_name):
-    """``'pkg/msg/Type'`` or ``'pkg/Type'`` -> ``('pkg', 'msg', 'Type')``."""
-    match = _TYPENAME_RE.match(type_name)
-    if match is None:
-        raise ValueError(
-            f'message type name {type_name!r} not understood: expected pkg/msg/Type')
-    package, namespace, name = match.groups()
-    return package, (namespace or 'msg/').rstrip('/'), name
-
-
-def _share_directories(package):
-    """Candidate ``share/<package>`` directories: ament index first, then AMENT_PREFIX_PATH."""
-    found = []
-    try:
-        from ament_index_python.packages import (
-            get_package_share_directory, PackageNotFoundError)
-        try:
-            found.append(Path(get_package_share_directory(package)))
-        except PackageNotFoundError:
-            pass
-    except ImportError:
-        pass
-    for prefix in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep):
-        if prefix:
-            candidate = Path(prefix) / 'share' / package
-            if candidate not in found:
-                found.append(candidate)
-    return found
-
-
-def _interface_file(type_name, suffix):
-    package, namespace, name = _split_type_name(type_name)
-    for share in _share_directories(package):
-        path = share / namespace / f'{name}{suffix}'
-        if path.is_file():
-            return path
-    raise FileNotFoundError(
-        f'no {namespace}/{name}{suffix} for {type_name!r} in the share/{package} directories '
-        f'of AMENT_PREFIX_PATH (is the package installed and the environment sourced?)')
-
-
-def _msg_dependencies(text, package):
-    """Nested type names of a .msg text, sorted (as rosbag2's std::set)."""
-    dependencies = set()
-    for match in _MSG_FIELD_TYPE_RE.finditer(text):
-        field_type = match.group(1)
-        if field_type in _PRIMITIVE_TYPES:
-            continue
-        dependencies.add(field_type if '/' in field_type else f'{package}/{field_type}')
-    return sorted(dependencies)
-
-
-@functools.lru_cache(maxsize=None)
-def message_definition(type_name):
-    """Full ``ros2msg`` schema text of a message type, as rosbag2 writes it.
-
-    The type's ``.msg`` text, then every nested type once (depth first, in
-    sorted order at each level) as ``"\\n" + "=" * 80 + "\\nMSG: pkg/Type\\n"``
-    followed by its ``.msg`` text.  The ``.msg`` files are those installed
-    under ``<prefix>/share/<pkg>/msg/``.
-
-    Parameters
-    ----------
-    type_name : str
-        ``pkg/msg/Type`` (or ``pkg/Type``).
-
-    Returns
-    -------
-    str
-        The schema text.
-
-    Raises
-    ------
-    FileNotFoundError
-        If a ``.msg`` file of the type or of a nested type is not installed.
-    """
-    seen = set()
-
-    def append(name, depth):
-        if depth <= 0:
-            raise RecursionError(f'nested types of {type_name!r} are too deep')
-        text = _interface_file(name, '.msg').read_text()
-        package = _split_type_name(name)[0]
-        result = text
-        for dependency in _msg_dependencies(text, package):
-            if dependency not in seen:
-                seen.add(dependency)
-                result += f'\n{_SEPARATOR}\nMSG: {dependency}\n' + append(dependency, depth - 1)
-        return result
-
-    return append(type_name, 50)
-
-
-def type_description_hash(type_name):
-    """``RIHS01_...`` type description hash of an installed message type.
-
-    Read from the ``share/<pkg>/msg/<Type>.json`` that rosidl generates next to
-    the ``.msg`` (the hash rclpy reports as an endpoint's ``topic_type_hash``).
-
-    Parameters
-    ----------
-    type_name : str
-        ``pkg/msg/Type``.
-
-    Returns
-    -------
-    str
-        The hash string, or ``''`` if the type has no type description file.
-    """
-    package, namespace, name = _split_type_name(type_name)
-    full_name = f'{package}/{namespace}/{name}'
-    try:
-        description = json.loads(_interface_file(type_name, '.json').read_text())
-    except FileNotFoundError:
-        return ''
-    for entry in description.get('type_hashes', ()):
-        if entry.get('type_name') == full_name:
-            return entry['hash_string']
-    return ''
-
-
-# --------------------------------------------------------------------------- QoS
-
-def _duration_to_dict(duration):
-    nanoseconds = int(getattr(duration, 'nanoseconds', duration))
-    return {'sec': nanoseconds // 1_000_000_000, 'nsec': nanoseconds % 1_000_000_000}
-
-
-def _policy_name(policy):
-    name = getattr(policy, 'name', None)
-    return name.lower() if name else str(policy).lower()
-
-
-def qos_profile_to_dict(profile):
-    """A QoS profile as rosbag2 (metadata version 9) writes it.
-
-    Parameters
-    ----------
-    profile : rclpy.qos.QoSProfile or mapping
-        An rclpy QoS profile (duck-typed, rclpy is not imported here), for
-        example ``TopicEndpointInfo.qos_profile``; a mapping is returned as a
-        copy, completed with :data:`DEFAULT_OFFERED_QOS` values.
-
-    Returns
-    -------
-    dict
-        Keys ``history``, ``depth``, ``reliability``, ``durability``,
-        ``deadline``, ``lifespan``, ``liveliness``,
-        ``liveliness_lease_duration`` (``{sec, nsec}``) and
-        ``avoid_ros_namespace_conventions``.
-    """
-    if isinstance(profile, dict):
-        return {**DEFAULT_OFFERED_QOS, **profile}
-    return {
-        'history': _policy_name(profile.history),
-        'depth': int(profile.depth),
-        'reliability': _policy_name(profile.reliability),
-        'durability': _policy_name(profile.durability),
-        'deadline': _duration_to_dict(profile.deadline),
-        'lifespan': _duration_to_dict(profile.lifespan),
-        'liveliness': _policy_name(profile.liveliness),
-        'liveliness_lease_duration': _duration_to_dict(profile.liveliness_lease_duration),
-        'avoid_ros_namespace_conventions': bool(profile.avoid_ros_namespace_conventions),
-    }
-
-
-def offered_qos_yaml(profiles):
-    """The ``offered_qos_profiles`` channel metadata string (a YAML sequence).
-
-    Parameters
-    ----------
-    profiles : sequence of dict or rclpy.qos.QoSProfile
-
-    Returns
-    -------
-    str
-        Block-style YAML without a trailing newline, as yaml-cpp dumps it.
-    """
-    dicts = [qos_profile_to_dict(p) for p in profiles]
-    return yaml.safe_dump(dicts, sort_keys=False, default_flow_style=False).strip()
 
 
 # --------------------------------------------------------------------------- writer
@@ -398,7 +190,7 @@ class BagWriter:
         definition : str, optional
             Schema text; default: :func:`message_definition`.
         """
-        package, namespace, name = _split_type_name(type_name)
+        package, namespace, name = split_type_name(type_name)
         type_name = f'{package}/{namespace}/{name}'
         if offered_qos_profiles is None:
             offered_qos_profiles = [DEFAULT_OFFERED_QOS]

@@ -48,7 +48,8 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
-from sernn_experiment.bag_writer import BagWriter, qos_profile_to_dict
+from sernn_experiment.bag_writer import BagWriter
+from sernn_experiment.offered_qos import qos_profile_to_dict
 
 __all__ = ['BagRecorder', 'RecorderThread', 'import_message_type', 'main', 'recorder_command',
            'subscription_qos']
