@@ -117,11 +117,12 @@ def test_payload_compensation_time():
 
 def test_sweep_quick_writes_markdown_and_json(tmp_path):
     from sernn_experiment import sweep
+    from sernn_experiment.sweep_catalogue import CONTROLLERS
     rc = sweep.main(['--seeds', '1', '--duration', '0.7', '--workers', '1',
                      '--references', 'thesis_7_4_1', '--out', str(tmp_path)])
     assert rc == 0
     data = json.loads((tmp_path / 'sweep.json').read_text())
-    assert len(data['runs']) == 2 * len(sweep.CONTROLLERS)
+    assert len(data['runs']) == 2 * len(CONTROLLERS)
     assert not any(r['error'] for r in data['runs'])
     assert '| 7.4.2 | loq_default |' in (tmp_path / 'sweep.md').read_text()
 

@@ -15,5 +15,6 @@ Numerical core (plain numpy, no ROS imports):
   :mod:`~sernn_ident.benchmarks` - the five plants of chapter 6;
 * :mod:`~sernn_ident.online` - online runner and table-6 scoring;
 * :mod:`~sernn_ident.bench`, :mod:`~sernn_ident.identify_cli` - ``sernn-bench``,
-  ``sernn-identify``.
+  ``sernn-identify``; :mod:`~sernn_ident.bench_report`,
+  :mod:`~sernn_ident.bench_plots` - the report and figures of ``sernn-bench reproduce``.
 """

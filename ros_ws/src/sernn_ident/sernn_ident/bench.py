@@ -16,6 +16,11 @@
     success rates of named combinations of readings and extensions.
 ``sernn-bench timing [--steps N]``
     median time per online step (single layer P = 3, two-layer plant-5 net).
+
+The commands and their command line are here (:func:`main` registers each
+sub-command with the function it runs); the report and the JSON form of
+the summary are in :mod:`sernn_ident.bench_report`, the figures in
+:mod:`sernn_ident.bench_plots`.
 """
 
 import argparse
@@ -26,16 +31,16 @@ from pathlib import Path
 
 import numpy as np
 
+from sernn_ident.bench_plots import figure_case
+from sernn_ident.bench_report import fmt, jsonable, METHODS, report_markdown, THESIS_CLAIM
 from sernn_ident.benchmarks import PLANTS, benchmark_data
 from sernn_ident.config import load_preset
 from sernn_ident.network import build_network
 from sernn_ident.online import run_online, score
 from sernn_ident.weights import WEIGHT_SETS
 
-METHODS = ('conventional', 'proposed', 'recommended')
 PRESET_OF = {'conventional': 'thesis_conventional', 'proposed': 'thesis_proposed',
              'recommended': 'recommended'}
-THESIS_CLAIM = {'proposed': 20, 'conventional': 7}
 
 
 def _seeds(text):
@@ -53,60 +58,6 @@ def run_case(cfg, plant, init, data_cache):
     net = build_network(y.shape[1], u.shape[1], cfg, init)
     run = run_online(net, u, y)
     return run, score(run)
-
-
-def _label_tracking(x):
-    return 'Good' if x < 0.1 else ('Not Bad' if x < 0.3 else 'Bad')
-
-
-def _label_ss(s):
-    if not s['identifiable']:
-        return 'Divergent'
-    return 'Excellent' if s['ss_error_max'] < 0.05 else (
-        'Good' if s['ss_error_max'] < 0.1 else 'Bad')
-
-
-def _fmt(x, nd=3):
-    if x is None:
-        return '-'
-    if isinstance(x, float) and not np.isfinite(x):
-        return 'inf'
-    return f'{x:.{nd}g}'
-
-
-def figure_case(path, plant, ws, runs):
-    """Thesis-style figure of one case: (a) conventional vs (b) proposed columns."""
-    import matplotlib
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
-    methods = [m for m in ('conventional', 'proposed') if m in runs]
-    fig, axes = plt.subplots(5, len(methods), figsize=(6 * len(methods), 13), squeeze=False)
-    for c, m in enumerate(methods):
-        run = runs[m]
-        n = run['y'].shape[0]
-        k = np.arange(n)
-        ax = axes[0, c]
-        for j in range(run['y'].shape[1]):
-            ax.plot(k, run['y'][:, j], 'k-', lw=1, label=f'plant y{j + 1}')
-            ax.plot(k, run['yhat'][:, j], '--', lw=1, label=f'model y{j + 1}')
-        ax.set_title(f'({"ab"[c]}) {m}: plant {plant}, weight set {ws}')
-        ax.legend(fontsize=7)
-        axes[1, c].plot(k, run['error'])
-        axes[1, c].set_ylabel('identification error')
-        for r, key, ylab in ((2, 'forgetting', 'forgetting factor'),
-                             (3, 'trace', 'trace P'), (4, 'q_sum', 'sum of Q')):
-            ax = axes[r, c]
-            for ln, arr in run[key].items():
-                for j in range(arr.shape[1]):
-                    ax.plot(k, arr[:, j], lw=0.8, label=f'{ln} {j + 1}')
-            ax.set_ylabel(ylab)
-            ax.legend(fontsize=7)
-            if key == 'trace':
-                ax.set_yscale('log')
-        axes[4, c].set_xlabel('sample k')
-    fig.tight_layout()
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
 
 
 def reproduce(args):
@@ -139,7 +90,7 @@ def reproduce(args):
                     summary['weight_sets'].setdefault(str(plant), {})[ws] = {
                         k: np.round(v, 6).tolist() for k, v in net.weights.items()}
             _progress(f'  plant {plant} set {ws:>3}: ' + '  '.join(
-                f'{m} ss={_fmt(summary["cases"][m][str(plant)][ws]["ss_error_max"])}'
+                f'{m} ss={fmt(summary["cases"][m][str(plant)][ws]["ss_error_max"])}'
                 f'{"" if summary["cases"][m][str(plant)][ws]["identifiable"] else " (lost)"}'
                 for m in METHODS))
             if not args.no_figures:
@@ -213,8 +164,8 @@ def reproduce(args):
     _progress('[4/4] writing summary.json and report.md')
     summary['elapsed_s'] = time.time() - t_start
     with open(out / 'summary.json', 'w') as fh:
-        json.dump(_jsonable(summary), fh, indent=1)
-    report = _report(summary)
+        json.dump(jsonable(summary), fh, indent=1)
+    report = report_markdown(summary)
     with open(out / 'report.md', 'w') as fh:
         fh.write(report)
     print(report)
@@ -239,89 +190,6 @@ def _sweep(cfg, seeds, data):
                 success_per_plant=per_plant, n_runs=n)
 
 
-def _jsonable(o):
-    if isinstance(o, dict):
-        return {str(k): _jsonable(v) for k, v in o.items()}
-    if isinstance(o, (list, tuple)):
-        return [_jsonable(v) for v in o]
-    if isinstance(o, (np.floating, float)):
-        return float(o) if np.isfinite(o) else str(float(o))
-    if isinstance(o, np.integer):
-        return int(o)
-    if isinstance(o, np.bool_):
-        return bool(o)
-    return o
-
-
-def _report(summary):
-    lines = ['# Chapter 6 reproduction', '']
-    for m in METHODS:
-        cases = summary['cases'][m]
-        n_ok = sum(cases[str(p)][w]['success'] for p in PLANTS for w in WEIGHT_SETS)
-        n_id = sum(cases[str(p)][w]['identifiable'] for p in PLANTS for w in WEIGHT_SETS)
-        claim = THESIS_CLAIM.get(m)
-        lines += [f'## {m}: {n_ok}/20 identified with ss error < 0.1, {n_id}/20 identifiable'
-                  + (f' (thesis claims {claim}/20)' if claim else ''), '',
-                  '| plant | set | identifiable | initial rms | ss max err | rmse | '
-                  'trace out (ss min..max) | trace hid | alert | Q sum (out) |',
-                  '|---|---|---|---|---|---|---|---|---|---|']
-        for p in PLANTS:
-            for w in WEIGHT_SETS:
-                s = cases[str(p)][w]
-                lo = s['layers']['output']
-                hi = s['layers'].get('hidden', {})
-                lines.append(
-                    f'| {p} | {w} | {"O.K." if s["identifiable"] else "Wind-up/lost"} | '
-                    f'{_fmt(s["initial_rmse"])} ({_label_tracking(s["initial_rmse"])}) | '
-                    f'{_fmt(s["ss_error_max"])} ({_label_ss(s)}) | {_fmt(s["rmse"])} | '
-                    f'{_fmt(lo["trace_min"])}..{_fmt(lo["trace_max"])} | '
-                    f'{_fmt(hi.get("trace_min"))}..{_fmt(hi.get("trace_max"))} | '
-                    f'{"Alert" if lo["alert"] and hi.get("alert", True) else "Poorly"} | '
-                    f'{_fmt(lo["q_sum_final"][0]) if lo["q_sum_final"] else "-"} |')
-        lines.append('')
-    lines += ['## Random weight sets (set IV): success rate (ss max error < 0.1) per plant', '',
-              '| method | ' + ' | '.join(f'plant {p}' for p in PLANTS) + ' |',
-              '|---|' + '---|' * len(PLANTS)]
-    for m in METHODS:
-        r = summary['random_seeds'][m]
-        lines.append(f'| {m} | ' + ' | '.join(
-            f'{r[str(p)]["success_rate"]:.2f} (id {r[str(p)]["identifiable_rate"]:.2f})'
-            for p in PLANTS) + ' |')
-    lines += ['', '## Ablation (random seeds, all plants): success rate', '',
-              '| network | estimator | forgetting | reset | success | identifiable | '
-              'per plant 1..5 |', '|---|---|---|---|---|---|---|']
-    for row in summary['ablation']:
-        lines.append(f'| {row["network"]} | {row["estimator"]} | {row["forgetting"]} | '
-                     f'{row["reset_period"]} | {row["success_rate"]:.2f} | '
-                     f'{row["identifiable_rate"]:.2f} | '
-                     + ' '.join(f'{v:.2f}' for v in row['success_per_plant'].values()) + ' |')
-    lines += ['', '## Readings of the MRLS term (proposed preset otherwise)', '',
-              '| forgetting | mrls_error | mrls_scale | Q reset | success | identifiable | '
-              'per plant 1..5 |', '|---|---|---|---|---|---|---|']
-    for row in summary['mrls_readings']:
-        lines.append(f'| {row["forgetting"]} | {row["mrls_error"]} | {row["mrls_scale"]} | '
-                     f'{row["mrls_q_reset"]} | {row["success_rate"]:.2f} | '
-                     f'{row["identifiable_rate"]:.2f} | '
-                     + ' '.join(f'{v:.2f}' for v in row['success_per_plant'].values()) + ' |')
-    lines += ['', '## Readings of the VFF rule (SRLS, proposed preset otherwise)', '',
-              '| vff_rule | success | identifiable | per plant 1..5 |', '|---|---|---|---|']
-    for row in summary['vff_readings']:
-        lines.append(f'| {row["vff_rule"]} | {row["success_rate"]:.2f} | '
-                     f'{row["identifiable_rate"]:.2f} | '
-                     + ' '.join(f'{v:.2f}' for v in row['success_per_plant'].values()) + ' |')
-    p = summary.get('puma_5_4_6')
-    if isinstance(p, dict):
-        lines += ['', '## PUMA joint-velocity identification (5.4.6, single layer, SRLS)', '',
-                  '| forgetting | rms per joint | first 100 rms | max err 100 after pickup | '
-                  'last 30 % rms |', '|---|---|---|---|---|']
-        for k, v in p.items():
-            lines.append(f'| {k} | ' + ' | '.join(
-                ' '.join(f'{x:.2g}' for x in v[f]) for f in (
-                    'rmse_per_joint', 'initial_rms_first_100', 'max_error_after_pickup',
-                    'rms_last_30pct')) + ' |')
-    return '\n'.join(lines) + '\n'
-
-
 def sensitivity(args):
     """Success rate of presets against a, b, p0, the teaching damping and the linearisation."""
     seeds = _seeds(args.seeds)
@@ -343,7 +211,7 @@ def sensitivity(args):
     if args.out:
         Path(args.out).mkdir(parents=True, exist_ok=True)
         with open(Path(args.out) / 'sensitivity.json', 'w') as fh:
-            json.dump(_jsonable(rows), fh, indent=1)
+            json.dump(jsonable(rows), fh, indent=1)
     return 0
 
 
@@ -383,7 +251,7 @@ def variants(args):
     if args.out:
         Path(args.out).mkdir(parents=True, exist_ok=True)
         with open(Path(args.out) / 'variants.json', 'w') as fh:
-            json.dump(_jsonable(rows), fh, indent=1)
+            json.dump(jsonable(rows), fh, indent=1)
     return 0
 
 
@@ -417,9 +285,11 @@ def timing(args):
 
 
 def main(argv=None):
+    """Entry point of ``sernn-bench``: one sub-parser per command, each naming its function."""
     parser = argparse.ArgumentParser(prog='sernn-bench', description=__doc__.split('\n')[0])
     sub = parser.add_subparsers(dest='cmd', required=True)
     rp = sub.add_parser('reproduce', help='tables 6.1-6.10, random seeds, ablation')
+    rp.set_defaults(command=reproduce)
     rp.add_argument('--seeds', help='random seeds A:B (default 0:100, --quick 0:10)')
     rp.add_argument('--out', default='bench_out/ch6', help='output directory')
     rp.add_argument('--quick', action='store_true', help='fewer seeds')
@@ -428,22 +298,19 @@ def main(argv=None):
     rp.add_argument('--no-figures', action='store_true')
     sp = sub.add_parser('sensitivity', help='success rate against a, b, p0, teaching damping, '
                         'linearisation')
+    sp.set_defaults(command=sensitivity)
     sp.add_argument('--seeds', default='0:10')
     sp.add_argument('--presets', default='recommended,thesis_proposed')
     sp.add_argument('--out', default=None)
     vp = sub.add_parser('variants', help='named combinations of readings and extensions')
+    vp.set_defaults(command=variants)
     vp.add_argument('--seeds', default='0:10')
     vp.add_argument('--out', default=None)
     tp = sub.add_parser('timing', help='median time per online step')
+    tp.set_defaults(command=timing)
     tp.add_argument('--steps', type=int, default=10000)
     args = parser.parse_args(argv)
-    if args.cmd == 'reproduce':
-        return reproduce(args)
-    if args.cmd == 'sensitivity':
-        return sensitivity(args)
-    if args.cmd == 'variants':
-        return variants(args)
-    return timing(args)
+    return args.command(args)
 
 
 if __name__ == '__main__':

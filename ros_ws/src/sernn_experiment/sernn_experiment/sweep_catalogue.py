@@ -1,0 +1,68 @@
+"""The sweep's catalogue, as data: references, conditions, controllers and ablations.
+
+Each controller entry is the ``controller`` section of a scenario
+(:mod:`sernn_experiment.scenario`: ``preset`` plus overrides of
+:class:`loq_controller.controller.ControllerConfig`); the keys ``_identifier``
+and ``_sim`` hold identifier overrides and simulator changes for that entry.
+:mod:`sernn_experiment.sweep` runs every (condition, reference, controller,
+seed) of it; adding a controller or a measure to the comparison is adding an
+entry here.
+
+* :data:`REFERENCES`: scenario files whose ``reference`` section is tracked
+  (each under both conditions);
+* :data:`CONDITIONS`: the simulator and identifier sections of 7.4.1 and 7.4.2;
+* :data:`CONTROLLERS`: the comparison of the README (LOQ default, the thesis's
+  pure law, PD, computed torque);
+* :data:`ABLATIONS`: the pure law plus one measure, the default minus one
+  measure, the thesis's identifier reading, joint encoders.
+"""
+
+__all__ = ['ABLATIONS', 'ALL_CONTROLLERS', 'CONDITIONS', 'CONTROLLERS', 'ENCODERS',
+           'REFERENCES']
+
+REFERENCES = ('thesis_7_4_1', 'thesis_7_4_2', 'ref_min_jerk', 'ref_smoothed_steps', 'ref_mixed')
+CONDITIONS = {'7.4.1': 'thesis_7_4_1', '7.4.2': 'thesis_7_4_2'}
+CONTROLLERS = {
+    'loq_default': {'preset': 'default'},
+    'loq_thesis': {'preset': 'thesis'},
+    'pd': {'preset': 'default', 'mode': 'pd'},
+    'computed_torque': {'preset': 'default', 'mode': 'computed_torque'},
+}
+#: the simulator's encoder option, used by the '+encoders' entries
+ENCODERS = {'publish_position': True, 'position_noise_variance': 1e-8}
+#: one measure added to the thesis law / removed from the default
+ABLATIONS = {
+    'thesis+clip': {'preset': 'thesis', 'clip_torque': True},
+    'thesis+startup': {'preset': 'thesis', 'clip_torque': True, 'startup': True},
+    'thesis+supervisor': {'preset': 'thesis', 'clip_torque': True, 'supervisor': True},
+    'thesis+startup+supervisor': {'preset': 'thesis', 'clip_torque': True, 'startup': True,
+                                  'supervisor': True},
+    'default-startup': {'preset': 'default', 'startup': False},
+    'default-supervisor': {'preset': 'default', 'supervisor': False},
+    'thesis+dither': {'preset': 'thesis', 'dither_amplitude': [2.0, 4.0, 0.2]},
+    'default-dither': {'preset': 'default', 'dither_amplitude': 0.0},
+    'default+rate_limit': {'preset': 'default', 'torque_rate_limit': 6000.0},
+    'default+weight_filter': {'preset': 'default', 'weight_filter_time': 0.05},
+    'pd_soft': {'preset': 'default', 'mode': 'pd', 'pd_kp': [800.0, 2000.0, 100.0],
+                'pd_kd': [80.0, 150.0, 3.0]},
+    'pd_stiff': {'preset': 'default', 'mode': 'pd', 'pd_kp': [6000.0, 12000.0, 600.0],
+                 'pd_kd': [250.0, 500.0, 7.0]},
+    'thesis_R1e-9': {'preset': 'thesis', 'R': 1e-9},
+    'thesis_R1e-5': {'preset': 'thesis', 'R': 1e-5},
+    'thesis+b_floor': {'preset': 'thesis', 'b_min_singular_ratio': 0.01},
+    'default-b_floor': {'preset': 'default', 'b_min_singular_ratio': 0.0},
+    'default-clip': {'preset': 'default', 'clip_torque': False},
+    # the identifier as the thesis prints it (MRLS, gamma_min 0.7) under the default law
+    'default+thesis_identifier': {'preset': 'default',
+                                  '_identifier': {'estimator': 'mrls', 'vff_gamma_min': 0.7}},
+    'thesis+thesis_identifier': {'preset': 'thesis',
+                                 '_identifier': {'estimator': 'mrls', 'vff_gamma_min': 0.7}},
+    # joint encoders (beyond the thesis): the sim publishes position (std 0.1 mrad)
+    # and the controller uses it instead of integrating the velocity
+    'loq_default+encoders': {'preset': 'default', 'position_source': 'measured',
+                             '_sim': ENCODERS},
+    'pd+encoders': {'preset': 'default', 'mode': 'pd', 'position_source': 'measured',
+                    '_sim': ENCODERS},
+}
+#: every controller a sweep can run, by name
+ALL_CONTROLLERS = dict(CONTROLLERS, **ABLATIONS)
