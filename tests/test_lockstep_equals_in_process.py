@@ -1,7 +1,7 @@
 """The three-node lockstep loop over DDS gives the in-process loop's torques, bit for bit.
 
 This is what lets the in-process sweeps (hundreds of seeds) speak for the
-nodes: same scenario, same seed, same cores, same order (SPEC.md, Timing).
+nodes: same scenario, same seed, same cores, same order (README.md, "Timing").
 Also: the same seed twice over DDS gives the same torques.
 """
 

@@ -1,4 +1,4 @@
-"""The LOQ law (ALGORITHM.md 5, thesis 7.3) against a numerical minimiser of J (eq. 7.1)."""
+"""The LOQ law (docs/method.md 5, thesis 7.3) against a numerical minimiser of J (eq. 7.1)."""
 
 import numpy as np
 import pytest

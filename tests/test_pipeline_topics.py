@@ -1,6 +1,6 @@
 """The three node executables, as separate processes, exchange real messages.
 
-Each topic of SPEC.md's table is checked for messages that carry what the
+Each topic of the README's table ("Topics") is checked for messages that carry what the
 table says, and the check is shown to fail when one node is not started.
 """
 

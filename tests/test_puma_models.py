@@ -2,7 +2,7 @@
 and the six-joint PUMA 600 against hand-derived values.
 
 Identities, not golden numbers, except for the hand-derived six-joint values
-(derivations in the comments) and the q = 0 values printed in PUMA.md.
+(derivations in the comments) and the q = 0 values printed in docs/arm_model.md.
 """
 
 import numpy as np

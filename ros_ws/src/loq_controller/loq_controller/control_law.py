@@ -8,7 +8,7 @@ the measured joint velocities ``ydot`` (P outputs) with the applied torques
 
 which is exactly the linear part of the identifier's one-step prediction
 ``yhat(k+1) = g(A^T y(k) + B^T u(k) + C^T E_o(k))`` with regressor
-``x_o(k) = [y(k); u(k); E_o(k)]`` (ALGORITHM.md section 4): the model is
+``x_o(k) = [y(k); u(k); E_o(k)]`` (docs/method.md section 4): the model is
 linear in the *linearly observed* velocity ``v = ginv(ydot)``, so the target
 it must match is ``v_d(k+1) = ginv(ydot_d(k+1))``.  ``y(k)`` in that
 regressor is the plant's measured velocity (supervision feedback), so the law
@@ -18,7 +18,7 @@ Cost (7.1), with ``v = ginv(velocity)`` and ``p = ginv(position)``::
 
     J(U) = || (v(k+1) - v_d(k+1)) + rho (p(k+1) - p_d(k+1)) ||_Q^2 + || U ||_R^2
 
-Minimiser (ALGORITHM.md section 5; the printed eq. 7.4 has ``B^T`` where
+Minimiser (docs/method.md section 5; the printed eq. 7.4 has ``B^T`` where
 ``C^T`` belongs and drops ``ginv`` on ``v_d``)::
 
     U*(k) = (R + B Q B^T)^-1 B Q [ v_d(k+1) - A^T ydot(k) - C^T E_o(k)

@@ -1,6 +1,6 @@
 """Reference joint trajectories q_d(t), qd_d(t) from YAML dictionaries.
 
-The thesis does not print its references (PUMA.md 7.4); these are smooth
+The thesis does not print its references (docs/arm_model.md 4); these are smooth
 profiles with peak joint speeds up to about 2 rad/s, one per joint, all given
 as offsets from the arm's known initial position q0.  YAML form::
 

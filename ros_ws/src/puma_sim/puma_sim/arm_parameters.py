@@ -131,6 +131,6 @@ PUMA600_RADII_SQ = tuple(tuple(k / 1e4 for k in row) for row in (
 
 
 #: Actuator torque limits [N m] per joint (the thesis gives none): the peak
-#: joint torques commonly quoted for the PUMA 560, the order of magnitude
-#: PUMA.md asks for (100-200 N m for joints 1-3).  Not a thesis value.
+#: joint torques commonly quoted for the PUMA 560, of the order of 100-200 N m
+#: for joints 1-3 (docs/arm_model.md, section 3).  Not a thesis value.
 DEFAULT_EFFORT_LIMIT = (97.6, 186.4, 89.4, 24.2, 20.1, 21.3)

@@ -8,7 +8,7 @@ An implementation independent of Pinocchio, used as the oracle for
     \\tau = D(q)\\,\\ddot q + C(q, \\dot q) + G(q)      \\qquad (2.43)
 
 * :func:`inertia` is the listing's ``d3x3`` (with the OCR damage of the
-  printed D22 repaired: ``a3^2*m3`` and ``2*M2x*a2 + a2^2*m2``, see PUMA.md).
+  printed D22 repaired: ``a3^2*m3`` and ``2*M2x*a2 + a2^2*m2``, see docs/arm_model.md).
 * :func:`coriolis` is *not* the printed ``c3x1``: it is the Christoffel form
   of :func:`inertia`, from the analytic partials :func:`inertia_partials`,
   ``C_i = sum_jk 1/2 (dD_ij/dq_k + dD_ik/dq_j - dD_jk/dq_i) v_j v_k``.
@@ -171,7 +171,7 @@ def gravity(q, payload=0.0, params=APPENDIX_A):
 
 
 def potential(q, payload=0.0, params=APPENDIX_A):
-    """Potential energy V(q) [J], with gravity = dV/dq (PUMA.md).
+    """Potential energy V(q) [J], with gravity = dV/dq (docs/arm_model.md).
 
     ``V = -GR [ (a3 m3 + M3x) sin p23 + (a2 (m2 + m3) + M2x) sin q2 ]``
     (zero reference: q2 = q3 = 0).

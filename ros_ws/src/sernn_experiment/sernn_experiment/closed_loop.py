@@ -1,7 +1,7 @@
 """The in-process closed loop: simulator, identifier and controller in one Python loop.
 
 No middleware.  The three cores are stepped in exactly the order of the three
-lockstep nodes (SPEC.md "Timing"), so the numbers of a sweep speak for them::
+lockstep nodes (README.md "Timing"), so the numbers of a sweep speak for them::
 
     for k = 0, 1, ..., K-1:
         y(k), u(k-1) = sim.measured_velocity, sim.applied_effort   # /joint_states k
