@@ -14,6 +14,8 @@ def cited_pages():
                      if not {'build', 'install', 'log'} & set(p.parts))]
     pages = {}
     for path in files:
+        if path == Path(__file__).resolve():
+            continue                        # this file names the pages it expects
         for match in CITED.findall(path.read_text(errors='replace')):
             pages.setdefault(match, set()).add(str(path.relative_to(ROOT)))
     return pages
