@@ -154,11 +154,11 @@ def test_averaged_forgetting_reads_extra_signals():
 
 
 def test_config_validation_names_key_value_and_allowed():
-    with pytest.raises(ValueError, match=r"estimator='foo'.*srls, mrls"):
+    with pytest.raises(ValueError, match=r"'estimator' = 'foo'.*'srls', 'mrls'"):
         IdentifierConfig.from_dict({'estimator': 'foo'})
-    with pytest.raises(ValueError, match=r'cff=1\.5.*\(0, 1\]'):
+    with pytest.raises(ValueError, match=r"'cff' = 1\.5.*\(0, 1\]"):
         IdentifierConfig.from_dict({'cff': 1.5})
-    with pytest.raises(ValueError, match=r"reset_period=-1"):
+    with pytest.raises(ValueError, match=r"'reset_period' = -1"):
         IdentifierConfig.from_dict({'reset_period': -1})
     with pytest.raises(ValueError, match=r"gamma_typo=0\.9.*unknown option"):
         IdentifierConfig.from_dict({'gamma_typo': 0.9})

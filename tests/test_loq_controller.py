@@ -28,7 +28,7 @@ def _snapshot(rng):
 # -- configuration -------------------------------------------------------------
 
 @pytest.mark.parametrize('key, value, allowed', [
-    ('mode', 'mpc', 'loq, pd, computed_torque'),
+    ('mode', 'mpc', "'loq', 'pd', 'computed_torque'"),
     ('Q', [1.0, 0.0, 1.0], 'Q > 0'),
     ('R', -1.0, 'R >= 0'),
     ('rho', [1.0, 2.0], 'list of 3'),

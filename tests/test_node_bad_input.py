@@ -13,7 +13,7 @@ from std_msgs.msg import Float64MultiArray
 from loq_controller.controller import ControllerConfig, LoqController
 from loq_controller.references import Reference
 from ros_harness import CONFIG_DIR, wait_for
-from sernn_ident.weight_snapshot import decode_snapshot, encode_snapshot
+from sernn_node_common.weight_snapshot import decode_snapshot, encode_snapshot
 
 TS_NS = 10_000_000
 

@@ -11,7 +11,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from ros_harness import CONFIG_DIR, wait_for
-from sernn_ident.weight_snapshot import decode_snapshot
+from sernn_node_common.weight_snapshot import decode_snapshot
 
 NODES = {
     'puma_sim': ('puma_sim', 'puma_sim'),

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from std_msgs.msg import Float64MultiArray
 
-from sernn_ident.weight_snapshot import (HEADER_SIZE, SnapshotError, decode_snapshot,
-                                         encode_snapshot)
+from sernn_node_common.weight_snapshot import (HEADER_SIZE, SnapshotError, decode_snapshot,
+                                               encode_snapshot)
 
 
 def test_round_trip_keeps_every_matrix_and_the_stamp(rng):

@@ -16,6 +16,8 @@
   <exec_depend>sernn_ident</exec_depend>
   <exec_depend>loq_controller</exec_depend>
   <exec_depend>puma_sim</exec_depend>
+  <exec_depend>sernn_node_common</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
 
   <test_depend>python3-pytest</test_depend>

@@ -18,23 +18,14 @@ import dataclasses
 
 import numpy as np
 from sernn_ident.activation import Activation
-from sernn_ident.config import check_choices
+from sernn_node_common.parameter_table import ParameterError, check_value
 
 from .baselines import ComputedTorqueController, PDController
 from .control_law import loq_control, loq_target
+from .parameters import CONFIG_PARAMETERS
 from .position_estimate import PositionIntegrator
 from .startup import LOQ, Supervisor
 
-MODES = ('loq', 'pd', 'computed_torque')
-_CHOICES = {
-    'mode': MODES,
-    'reference_prediction': ('exact', 'euler'),
-    'position_observation': ('ginv', 'linear'),
-    'position_source': ('integrated', 'measured'),
-    'effort_weight': ('absolute', 'relative'),
-}
-_PER_JOINT = ('Q', 'R', 'rho', 'torque_limit', 'pd_kp', 'pd_kd', 'pd_ki', 'ct_kp', 'ct_kd',
-              'q0', 'dither_amplitude')
 _RUNTIME = ('Q', 'R', 'rho')
 
 
@@ -173,62 +164,20 @@ class ControllerConfig:
         self.validate()
 
     def validate(self):
-        """Check every parameter; raise ``ValueError`` naming key, value and what is allowed."""
-        check_choices(self, _CHOICES)
+        """Check every parameter by its row of :data:`loq_controller.parameters.CONFIG_PARAMETERS`.
 
-        def is_num(v):
-            return isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v)
-
-        def check(key, ok, what):
-            value = getattr(self, key)
-            try:
-                good = ok(value)
-            except (TypeError, ValueError):
-                good = False
-            if not good:
-                raise ValueError(f'{key}={value!r} is not allowed; expected {what}')
-
-        check('n_joints', lambda v: isinstance(v, int) and not isinstance(v, bool) and v >= 1,
-              'an integer >= 1')
-        n = self.n_joints
-        # per-joint: a scalar is broadcast, a list must have n_joints numbers
-        for key in _PER_JOINT:
-            value = getattr(self, key)
-            if is_num(value):
-                setattr(self, key, [float(value)] * n)
-            check(key, lambda v: len(v) == n and all(is_num(x) for x in v),
-                  f'a number or a list of {n} finite numbers')
-            setattr(self, key, [float(x) for x in getattr(self, key)])
-        positive = lambda v: is_num(v) and v > 0  # noqa: E731
-        non_negative = lambda v: is_num(v) and v >= 0  # noqa: E731
-        check('Ts', positive, 'a number > 0 [s]')
-        check('activation_a', positive, 'a number > 0')
-        check('activation_b', positive, 'a number > 0')
-        check('clip_eps', lambda v: is_num(v) and 0 < v < 1, 'a number in (0, 1)')
-        check('Q', lambda v: all(x > 0 for x in v), 'Q > 0 per joint (positive definite)')
-        check('R', lambda v: all(x >= 0 for x in v), 'R >= 0 per joint')
-        check('rho', lambda v: all(x >= 0 for x in v), 'rho >= 0 per joint [1/s]')
-        check('torque_limit', lambda v: all(x > 0 for x in v), 'torque limits > 0 [N m]')
-        for key in ('pd_kp', 'pd_kd', 'pd_ki', 'ct_kp', 'ct_kd', 'dither_amplitude'):
-            check(key, lambda v: all(x >= 0 for x in v), 'numbers >= 0')
-        for key in ('clip_torque', 'startup', 'supervisor'):
-            check(key, lambda v: isinstance(v, bool), 'true or false')
-        for key in ('pd_integral_limit', 'startup_min_time', 'blend_time', 'supervisor_hold_time',
-                    'torque_rate_limit', 'dither_time', 'weight_filter_time'):
-            check(key, non_negative, 'a number >= 0')
-        for key in ('startup_error_threshold', 'error_window', 'supervisor_torque_ratio',
-                    'supervisor_error_threshold', 'supervisor_position_error'):
-            check(key, positive, 'a number > 0')
-        check('supervisor_samples', lambda v: isinstance(v, int) and not isinstance(v, bool)
-              and v >= 1, 'an integer >= 1')
-        check('velocity_blend', lambda v: is_num(v) and 0 < v <= 1, 'a number in (0, 1]')
-        check('b_min_singular_ratio', lambda v: is_num(v) and 0 <= v < 1, 'a number in [0, 1)')
-        check('dither_seed', lambda v: isinstance(v, int) and not isinstance(v, bool),
-              'an integer')
+        Per-joint values become lists of ``n_joints`` floats; raises
+        ``ValueError`` naming key, value and what is allowed.
+        """
+        n_spec, = (spec for spec in CONFIG_PARAMETERS if spec.name == 'n_joints')
+        n = check_value(n_spec, self.n_joints)
+        for spec in CONFIG_PARAMETERS:
+            value = check_value(spec, getattr(self, spec.name), n)
+            setattr(self, spec.name, value.tolist() if spec.kind == 'double_array' else value)
         if any(abs(q) >= self.activation_b for q in self.q0) \
                 and self.position_observation == 'ginv':
-            raise ValueError(f'q0={self.q0!r} is not allowed with position_observation=ginv; '
-                             f'expected |q0| < activation_b={self.activation_b}')
+            raise ParameterError('q0', self.q0, f'|q0| < activation_b={self.activation_b} '
+                                 'with position_observation=ginv')
 
     @classmethod
     def from_dict(cls, d, preset=None):
@@ -358,7 +307,7 @@ class LoqController:
         snapshot : mapping or None
             The identifier's update of sample k: ``A`` (P, P), ``B`` (M, P),
             ``C`` (P, P), ``E_o`` (P,) or (P, 1); a
-            :class:`sernn_ident.weight_snapshot.WeightSnapshot` works.  ``None``
+            :class:`sernn_node_common.weight_snapshot.WeightSnapshot` works.  ``None``
             (no weights yet): the safe law.
         position_k : array_like, shape (P,), optional
             Measured joint position at k [rad]; used (and required) only with

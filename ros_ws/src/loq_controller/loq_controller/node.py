@@ -6,7 +6,7 @@ Topics (remappable):
 ``/joint_states`` (sensor_msgs/JointState, in)
     sample k: measured velocity y(k).
 ``/sernn/weights`` (std_msgs/Float64MultiArray, in)
-    snapshots (:mod:`sernn_ident.weight_snapshot`), each stamped with the
+    snapshots (:mod:`sernn_node_common.weight_snapshot`), each stamped with the
     ``/joint_states`` stamp of the sample it was computed from.
 ``/effort_controller/commands`` (std_msgs/Float64MultiArray, out)
     u(k) [N m], one per sample, the sim's joint order.
@@ -29,7 +29,6 @@ such the controller's safe law is used (no weights: the core's ``None``).
 States are processed strictly in order, one command each.
 """
 
-import re
 import time
 from collections import OrderedDict
 
@@ -40,14 +39,17 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
-from sernn_ident.node_parameters import (ParameterError, ParameterSpec, add_set_callback,
-                                         declare)
-from sernn_ident.node_lifecycle import PublicationCounter, spin_node
-from sernn_ident.weight_snapshot import SnapshotError, decode_snapshot
+from sernn_node_common.lifecycle import PublicationCounter, spin_node
+from sernn_node_common.ros_parameters import (NodeParameterError, add_set_callback,
+                                              declare_table, warn_undeclared)
+from sernn_node_common.stamps import ns_to_stamp, stamp_to_ns
+from sernn_node_common.weight_snapshot import SnapshotError, decode_snapshot
 from std_msgs.msg import Float64MultiArray
 
-from loq_controller.controller import PRESETS, ControllerConfig, LoqController
+from loq_controller.controller import ControllerConfig, LoqController
+from loq_controller.parameters import NODE_PARAMETERS, config_specs
 from loq_controller.references import Reference
+from puma_sim.oracle import OracleModel
 
 #: QoS of the lockstep chain (state -> snapshot -> command): reliable,
 #: volatile (a restarted node must not replay old commands), keep-all so that a
@@ -60,104 +62,38 @@ REFERENCE_QOS = QoSProfile(depth=100, history=HistoryPolicy.KEEP_ALL,
                            reliability=ReliabilityPolicy.RELIABLE,
                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
-NODE_PARAMETERS = (
-    ParameterSpec('preset', 'default',
-                  'controller preset: default (every start-up measure found useful) or '
-                  'thesis (the pure law of eq. 7.4)', choices=tuple(PRESETS)),
-    ParameterSpec('reference_file', '',
-                  'YAML file with a "reference:" mapping (a scenario file works); '
-                  'empty: hold the initial position'),
-    ParameterSpec('snapshot_timeout', 5.0,
-                  'wall-clock seconds to wait for the snapshot of the current sample',
-                  low=0.0, high=3600.0, dynamic=True),
-    ParameterSpec('max_snapshot_age', 10,
-                  'oldest snapshot [samples] used when the current one is late', low=0,
-                  high=1000000, dynamic=True),
-    ParameterSpec('oracle_sim_params_file', '',
-                  'mode computed_torque: the puma_sim params file whose model the oracle '
-                  'reads (payload events included)'),
-    ParameterSpec('statistics_file', '',
-                  'if set, messages published per topic are written there (JSON) at exit'),
-    ParameterSpec('diagnostics_period', 1.0,
-                  'period of /diagnostics [s, node clock: sim time with use_sim_time]',
-                  low=0.01, high=3600.0),
-)
-
-
-def _config_descriptions():
-    """Parameter descriptions from the numpydoc ``Attributes`` of ControllerConfig."""
-    descriptions, names = {}, []
-    for line in (ControllerConfig.__doc__ or '').splitlines():
-        header = re.match(r'^    (\w+(?:, \w+)*) : (.*)$', line)
-        if header:
-            names = header.group(1).split(', ')
-            for name in names:
-                descriptions[name] = ''
-        elif names and line.startswith('        '):
-            for name in names:
-                descriptions[name] = (descriptions[name] + ' ' + line.strip()).strip()
-    return descriptions
-
-
-def config_specs(preset):
-    """One ParameterSpec per ControllerConfig field, defaults from ``preset``."""
-    base = ControllerConfig.from_dict({}, preset=preset).to_dict()
-    descriptions = _config_descriptions()
-    runtime = ('Q', 'R', 'rho')
-    return tuple(
-        ParameterSpec(name, value, descriptions.get(name, name), dynamic=name in runtime)
-        for name, value in base.items())
-
-
-class OracleModel:
-    """The true arm model for ``computed_torque``, with the sim's payload events."""
-
-    def __init__(self, params_file):
-        from puma_sim.simulator import ArmSimulator, SimulatorConfig
-        with open(params_file) as stream:
-            document = yaml.safe_load(stream)
-        params = next(iter(document.values()))['ros__parameters']
-        names = set(SimulatorConfig.__dataclass_fields__)
-        config = SimulatorConfig.from_dict({k: v for k, v in params.items() if k in names})
-        self.model = ArmSimulator(config).model
-        self.config = config
-
-    def at_sample(self, k):
-        """The model with the payload of sample k (the simulator's event rule)."""
-        c = self.config
-
-        def sample_of(t):
-            return int(round(t / c.sample_time)) if t >= 0 else -1
-        loaded = 0 <= sample_of(c.payload_pickup_time) <= k and not (
-            0 <= sample_of(c.payload_release_time) <= k)
-        self.model.set_payload(c.payload_mass if loaded else 0.0)
-        return self.model
-
 
 class LoqControllerNode(Node):
     """Answers each /joint_states sample with one torque command."""
 
     def __init__(self):
         super().__init__('loq_controller')
-        self.params = declare(self, NODE_PARAMETERS)
+        self.params = declare_table(self, NODE_PARAMETERS)
         preset = self.params['preset']
         self.config_specs = config_specs(preset)
-        config_values = declare(self, self.config_specs)
+        n_joints = declare_table(self, [s for s in self.config_specs if s.name == 'n_joints'])
+        config_values = declare_table(
+            self, [s for s in self.config_specs if s.name != 'n_joints'], n=n_joints['n_joints'])
+        config_values = {name: value.tolist() if isinstance(value, np.ndarray) else value
+                         for name, value in dict(config_values, **n_joints).items()}
         try:
             self.config = ControllerConfig.from_dict(config_values, preset=preset)
         except ValueError as error:
-            raise ParameterError(f'loq_controller parameter: {error}') from None
+            raise NodeParameterError(f'parameter {error}') from None
         self.reference = self._load_reference()
         self.oracle = None
         if self.config.mode == 'computed_torque':
             if not self.params['oracle_sim_params_file']:
-                raise ParameterError("parameter 'oracle_sim_params_file' = '' is invalid: "
-                                     'mode computed_torque needs the puma_sim params file')
-            self.oracle = OracleModel(self.params['oracle_sim_params_file'])
+                raise NodeParameterError(
+                    "parameter 'oracle_sim_params_file' = '' is not allowed: "
+                    'mode computed_torque needs the puma_sim params file')
+            self.oracle = OracleModel.from_params_file(self.params['oracle_sim_params_file'])
         self.core = LoqController(
             self.config, self.reference,
             model=self.oracle.model if self.oracle is not None else None)
-        add_set_callback(self, NODE_PARAMETERS + self.config_specs, self._on_parameter_change)
+        add_set_callback(self, NODE_PARAMETERS + self.config_specs, self._on_parameter_change,
+                         n=self.config.n_joints)
+        warn_undeclared(self)
 
         self.pending_states = OrderedDict()   # stamp_ns -> (msg, wall time received)
         self.snapshots = OrderedDict()        # stamp_ns -> WeightSnapshot
@@ -193,7 +129,7 @@ class LoqControllerNode(Node):
         q_d, qd_d = self.reference(k * self.config.Ts)
         msg = JointState(name=self.joint_names or [], position=[float(x) for x in q_d],
                          velocity=[float(x) for x in qd_d])
-        msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(int(stamp_ns), 1_000_000_000)
+        msg.header.stamp = ns_to_stamp(stamp_ns)
         self.counter.publish(self.reference_pub, msg)
 
     def _load_reference(self):
@@ -207,21 +143,18 @@ class LoqControllerNode(Node):
                 spec = yaml.safe_load(stream)['reference']
             return Reference.from_dict(spec, q0)
         except (OSError, KeyError, TypeError, ValueError) as error:
-            raise ParameterError(
-                f"parameter 'reference_file' = {path!r} is invalid: {error}") from None
+            raise NodeParameterError(
+                f"parameter 'reference_file' = {path!r} is not allowed: {error}") from None
 
     def _on_parameter_change(self, name, value):
         if name in ('Q', 'R', 'rho'):
-            try:
-                self.core.set_weights(**{name: list(value)})
-            except ValueError as error:
-                raise ParameterError(str(error)) from None
+            self.core.set_weights(**{name: list(value)})
         self.params[name] = value
 
     # -- inputs ----------------------------------------------------------------
 
     def on_joint_states(self, msg):
-        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        stamp = stamp_to_ns(msg.header.stamp)
         y = np.asarray(msg.velocity, dtype=float)
         if stamp <= self.last_stamp or stamp in self.pending_states:
             return  # a state already answered (transient-local replay)

@@ -10,10 +10,10 @@ Per-joint arrays accept 1 value (used for every joint) or n values.  Model
 dependent defaults (joint names, effort limits) follow ``arm_model``.
 """
 
-import math
 from dataclasses import dataclass, field, fields
 
 import numpy as np
+from sernn_node_common.parameter_table import ParameterError, ParameterSpec, check_value
 
 from .arm_parameters import DEFAULT_EFFORT_LIMIT
 from .integrators import INTEGRATORS
@@ -23,22 +23,6 @@ MODES = ('lockstep', 'realtime')
 SAFE_STOPS = ('brake', 'zero_torque')
 #: substeps used when the parameter is 0
 DEFAULT_SUBSTEPS = {'rk4': 4, 'euler': 1}
-
-
-@dataclass(frozen=True)
-class ParameterSpec:
-    """One parameter: ``kind`` in {'double', 'int', 'bool', 'string',
-    'double_array', 'string_array'}; ``low``/``high`` inclusive bounds (for
-    arrays, of each element); ``choices`` for strings."""
-
-    name: str
-    kind: str
-    default: object
-    description: str
-    low: float = None
-    high: float = None
-    choices: tuple = None
-    runtime: bool = False
 
 
 def parameter_specs(arm_model='puma3'):
@@ -127,47 +111,6 @@ def parameter_specs(arm_model='puma3'):
     ]
 
 
-def _fail(name, value, allowed):
-    raise ValueError(f"parameter '{name}' = {value!r} is invalid: {allowed}")
-
-
-def check_value(spec, value, n):
-    """Validate and convert one value; returns the converted value."""
-    name, kind = spec.name, spec.kind
-    if kind == 'bool':
-        if not isinstance(value, (bool, np.bool_)):
-            _fail(name, value, 'expected true or false')
-        return bool(value)
-    if kind == 'string':
-        if not isinstance(value, str) or (spec.choices and value not in spec.choices):
-            _fail(name, value, f'expected one of {list(spec.choices)}')
-        return value
-    if kind == 'string_array':
-        if (not isinstance(value, (list, tuple)) or len(value) != n
-                or not all(isinstance(v, str) and v for v in value)
-                or len(set(value)) != n):
-            _fail(name, value, f'expected {n} unique non-empty names')
-        return list(value)
-    if kind in ('double', 'int'):
-        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-            _fail(name, value, f'expected a number in [{spec.low}, {spec.high}]')
-        if kind == 'int' and float(value) != int(value):
-            _fail(name, value, f'expected an integer in [{spec.low}, {spec.high}]')
-        if not math.isfinite(value) or not spec.low <= value <= spec.high:
-            _fail(name, value, f'expected a finite value in [{spec.low}, {spec.high}]')
-        return int(value) if kind == 'int' else float(value)
-    if kind == 'double_array':
-        try:
-            array = np.array(value, dtype=float).reshape(-1)
-        except (TypeError, ValueError):
-            _fail(name, value, f'expected 1 or {n} numbers in [{spec.low}, {spec.high}]')
-        if array.size not in (1, n) or not np.all(np.isfinite(array)) \
-                or np.any(array < spec.low) or np.any(array > spec.high):
-            _fail(name, value, f'expected 1 or {n} finite numbers in [{spec.low}, {spec.high}]')
-        return np.broadcast_to(array, (n,)).copy()
-    raise AssertionError(kind)
-
-
 @dataclass(frozen=True, eq=False)
 class SimulatorConfig:
     """Validated simulator (and node) configuration; see :func:`parameter_specs`.
@@ -232,7 +175,7 @@ class SimulatorConfig:
         params = dict(params)
         arm_model = params.get('arm_model', 'puma3')
         if arm_model not in ARM_MODELS:
-            _fail('arm_model', arm_model, f'expected one of {list(ARM_MODELS)}')
+            raise ParameterError('arm_model', arm_model, f'one of {list(ARM_MODELS)}')
         specs = parameter_specs(arm_model)
         known = {s.name for s in specs}
         unknown = sorted(set(params) - known)
@@ -244,12 +187,13 @@ class SimulatorConfig:
             values['substeps'] = DEFAULT_SUBSTEPS[values['integrator']]
         pickup, release = values['payload_pickup_time'], values['payload_release_time']
         if release >= 0 and pickup >= 0 and release <= pickup:
-            _fail('payload_release_time', release,
-                  f'must be after payload_pickup_time = {pickup} (or < 0 = never)')
+            raise ParameterError('payload_release_time', release,
+                                 f'a time after payload_pickup_time = {pickup} (or < 0 = never)')
         start, end = values['disturbance_start_time'], values['disturbance_end_time']
         if end >= 0 and end <= start:
-            _fail('disturbance_end_time', end,
-                  f'must be after disturbance_start_time = {start} (or < 0 = never)')
+            raise ParameterError('disturbance_end_time', end,
+                                 f'a time after disturbance_start_time = {start} '
+                                 '(or < 0 = never)')
         return cls(**values, _validated=True)
 
     def to_dict(self):

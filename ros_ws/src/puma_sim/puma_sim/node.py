@@ -29,7 +29,8 @@ Topics (names remappable)
     and counted (``rejected_commands``); the last valid command (zeros before
     the first) is held.
 
-All topics are reliable, keep-last 100 (``/clock`` keep-last 10).
+All topics are reliable and keep-all (a slow reader holds the writer back by
+DDS flow control; no sample is dropped).
 
 Modes
 -----
@@ -62,55 +63,37 @@ Modes
 
 Parameters: see :func:`puma_sim.config.parameter_specs`; all declared with
 descriptions and ranges, validated at start (an invalid value ends the node
-with status 2 and a message naming parameter, value and what is allowed).
+with status 2 and a message naming parameter, value and what is allowed;
+parameters of the params file that the node does not declare are named in a
+warning).
 At run time only the noise variances may change; other changes are refused.
 """
 
-import json
 import sys
 import time
 
 import numpy as np
-import rclpy
-from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
-                                SetParametersResult)
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.duration import Duration
-from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.task import Future
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
+from sernn_node_common.lifecycle import PublicationCounter, spin_node
+from sernn_node_common.parameter_table import STATISTICS_FILE
+from sernn_node_common.ros_parameters import add_set_callback, declare_table, warn_undeclared
+from sernn_node_common.stamps import ns_to_stamp, sample_stamp_ns
 from std_msgs.msg import Float64MultiArray
 
-from .config import SimulatorConfig, check_value, parameter_specs
+from .config import ARM_MODELS, SimulatorConfig, parameter_specs
 from .simulator import ArmSimulator
 
-EXIT_OK, EXIT_CONFIG = 0, 2
+EXIT_OK = 0
 #: Reliable and keep-all: a slow reader (a recorder) holds the writer back through
 #: DDS flow control instead of losing samples (SPEC: recording loses nothing).
 RELIABLE = QoSProfile(depth=100, history=HistoryPolicy.KEEP_ALL,
                       reliability=ReliabilityPolicy.RELIABLE)
-
-
-def _descriptor(spec):
-    """ParameterDescriptor (description, range) for one ParameterSpec."""
-    descriptor = ParameterDescriptor(description=spec.description)
-    if spec.kind == 'double':
-        descriptor.floating_point_range = [FloatingPointRange(
-            from_value=float(spec.low), to_value=float(spec.high), step=0.0)]
-    elif spec.kind == 'int':
-        descriptor.integer_range = [IntegerRange(
-            from_value=int(spec.low), to_value=int(spec.high), step=1)]
-    elif spec.choices:
-        descriptor.additional_constraints = f'one of {list(spec.choices)}'
-    elif spec.kind == 'double_array':
-        descriptor.additional_constraints = (
-            f'1 or n values, each in [{spec.low}, {spec.high}]')
-    return descriptor
 
 
 #: Parameters of the node that are not simulator options (SimulatorConfig).
@@ -123,14 +106,9 @@ class PumaSimNode(Node):
     def __init__(self):
         super().__init__('puma_sim')
         self.config = self._declare_and_validate()
-        self.statistics_file = self.declare_parameter(
-            'statistics_file', '', ParameterDescriptor(
-                description='if set, messages published per topic are written there (JSON) '
-                            'at exit', read_only=True)).value
-        self.published = {}
+        self.counter = PublicationCounter('puma_sim')
         self.sim = ArmSimulator(self.config)
         self.done = Future()
-        self._Ts_ns = int(round(self.config.sample_time * 1e9))
         self._last_command = np.zeros(self.sim.n)
         self._new_command = False
         self._last_command_wall = None
@@ -151,8 +129,9 @@ class PumaSimNode(Node):
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', RELIABLE)
         self.command_sub = self.create_subscription(
             Float64MultiArray, '/effort_controller/commands', self._on_command, RELIABLE)
-        self.add_on_set_parameters_callback(self._check_parameters)
-        self.add_post_set_parameters_callback(self._apply_parameters)
+        add_set_callback(self, parameter_specs(self.config.arm_model), self._apply_parameter,
+                         self.sim.n)
+        warn_undeclared(self)
         self._diag_every = max(1, int(round(self.config.diagnostics_period
                                             / self.config.sample_time)))
         self._k_at_timer = -1
@@ -173,42 +152,19 @@ class PumaSimNode(Node):
 
     def _declare_and_validate(self):
         """Declare every parameter (arm_model first: it sets the defaults); validate."""
-        values = {}
-        arm_model = self._declare(parameter_specs()[0])
-        for spec in parameter_specs(arm_model if isinstance(arm_model, str) else 'puma3'):
-            values[spec.name] = arm_model if spec.name == 'arm_model' else self._declare(spec)
-        return SimulatorConfig.from_dict(values)
+        arm_spec, *_ = parameter_specs()
+        arm_model = declare_table(self, [arm_spec])['arm_model']
+        specs = parameter_specs(arm_model)
+        values = declare_table(self, specs[1:], n=ARM_MODELS[arm_model])
+        self.statistics_file = declare_table(self, [STATISTICS_FILE])['statistics_file']
+        return SimulatorConfig.from_dict(dict(values, arm_model=arm_model))
 
-    def _declare(self, spec):
-        try:
-            return self.declare_parameter(spec.name, spec.default, _descriptor(spec)).value
-        except ParameterException as error:
-            raise ValueError(f"parameter '{spec.name}': {error} ("
-                             f"{_descriptor(spec).additional_constraints or spec.description})"
-                             ) from None
-
-    def _check_parameters(self, parameters):
-        specs = {s.name: s for s in parameter_specs(self.config.arm_model)}
-        for parameter in parameters:
-            spec = specs.get(parameter.name)
-            if spec is None or not spec.runtime:
-                allowed = [s.name for s in specs.values() if s.runtime]
-                return SetParametersResult(
-                    successful=False,
-                    reason=f"'{parameter.name}' cannot change at run time (only {allowed})")
-            try:
-                check_value(spec, parameter.value, self.sim.n)
-            except ValueError as error:
-                return SetParametersResult(successful=False, reason=str(error))
-        return SetParametersResult(successful=True)
-
-    def _apply_parameters(self, parameters):
-        for parameter in parameters:
-            if parameter.name == 'velocity_noise_variance':
-                self.sim.set_noise_variance(velocity=parameter.value)
-            elif parameter.name == 'position_noise_variance':
-                self.sim.set_noise_variance(position=parameter.value)
-            self.get_logger().info(f"'{parameter.name}' set to {parameter.value}")
+    def _apply_parameter(self, name, value):
+        if name == 'velocity_noise_variance':
+            self.sim.set_noise_variance(velocity=value)
+        elif name == 'position_noise_variance':
+            self.sim.set_noise_variance(position=value)
+        self.get_logger().info(f"'{name}' set to {value}")
 
     # --- commands -------------------------------------------------------
 
@@ -317,8 +273,7 @@ class PumaSimNode(Node):
     # --- publishing -----------------------------------------------------
 
     def _stamp(self):
-        t_ns = self.sim.k * self._Ts_ns
-        return Time(sec=t_ns // 1_000_000_000, nanosec=t_ns % 1_000_000_000)
+        return ns_to_stamp(sample_stamp_ns(self.sim.k, self.config.sample_time))
 
     def _publish_state(self):
         stamp = self._stamp()
@@ -338,21 +293,14 @@ class PumaSimNode(Node):
         truth.position = sim.q.tolist()
         truth.velocity = sim.qd.tolist()
         truth.effort = effort
-        self._publish(self.clock_pub, '/clock', Clock(clock=stamp))
-        self._publish(self.truth_pub, '/puma/ground_truth', truth)
-        self._publish(self.state_pub, '/joint_states', measured)
-
-    def _publish(self, publisher, topic, msg):
-        publisher.publish(msg)
-        self.published[topic] = self.published.get(topic, 0) + 1
+        self.counter.publish(self.clock_pub, Clock(clock=stamp))
+        self.counter.publish(self.truth_pub, truth)
+        self.counter.publish(self.state_pub, measured)
 
     def write_statistics(self):
         """Messages published per topic, to ``statistics_file`` (JSON), if set."""
-        if self.statistics_file:
-            with open(self.statistics_file, 'w') as stream:
-                json.dump({'node': 'puma_sim', 'published': self.published,
-                           'samples': self.sim.k, 'rejected_commands': self.rejected_commands},
-                          stream, indent=1)
+        self.counter.write(self.statistics_file, samples=self.sim.k,
+                           rejected_commands=self.rejected_commands)
 
     def _diag_tick(self):
         # realtime: every period; lockstep: only while the sim makes no progress
@@ -405,33 +353,12 @@ class PumaSimNode(Node):
         array = DiagnosticArray()
         array.header.stamp = self._stamp()
         array.status = [status]
-        self._publish(self.diag_pub, '/diagnostics', array)
+        self.counter.publish(self.diag_pub, array)
 
 
 def main(args=None):
     """Run the node; returns the exit status (0 ok, 2 bad parameter)."""
-    rclpy.init(args=args)
-    node = None
-    executor = SingleThreadedExecutor()
-    code = EXIT_OK
-    try:
-        node = PumaSimNode()
-        executor.add_node(node)
-        executor.spin_until_future_complete(node.done)
-        if node.done.done():
-            code = node.done.result()
-    except ValueError as error:
-        print(f'puma_sim: {error}', file=sys.stderr)
-        code = EXIT_CONFIG
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        executor.shutdown()
-        if node is not None:
-            node.write_statistics()
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return code
+    return spin_node(PumaSimNode, 'puma_sim', args)
 
 
 if __name__ == '__main__':

@@ -31,6 +31,19 @@ from .integrators import integrate
 __all__ = ['ArmSimulator', 'SimulatorConfig', 'clock_seed']
 
 
+def sample_of(time, sample_time):
+    """The sample of an event at ``time`` [s]: ``round(time / Ts)``; -1 if ``time < 0`` (never)."""
+    return int(round(time / sample_time)) if time >= 0 else -1
+
+
+def payload_at_sample(config, k):
+    """Payload mass [kg] carried at sample k: on for ``k_pickup <= k < k_release``."""
+    k_pickup = sample_of(config.payload_pickup_time, config.sample_time)
+    k_release = sample_of(config.payload_release_time, config.sample_time)
+    loaded = (0 <= k_pickup <= k) and not (0 <= k_release <= k)
+    return config.payload_mass if loaded else 0.0
+
+
 def clock_seed(now=None):
     """Seed from the clock, eq. 2.49: ``hour * 10000 + minute * 100 + second``."""
     now = now or datetime.datetime.now()
@@ -76,18 +89,12 @@ class ArmSimulator:
         self.saturation_per_joint = np.zeros(self.n, dtype=int)
         self.velocity_noise_variance = c.velocity_noise_variance
         self.position_noise_variance = c.position_noise_variance
-        # events as sample indices (< 0 = never)
-        self._k_pickup = self._sample_of(c.payload_pickup_time)
-        self._k_release = self._sample_of(c.payload_release_time)
         self.seed = clock_seed() if c.noise_seed == -1 else c.noise_seed
         rng_v, rng_p = np.random.SeedSequence(self.seed).spawn(2)
         self._rng_velocity = np.random.default_rng(rng_v)
         self._rng_position = np.random.default_rng(rng_p)
         self._update_events()
         self._draw_measurement()
-
-    def _sample_of(self, time):
-        return int(round(time / self.Ts)) if time >= 0 else -1
 
     # --- state ----------------------------------------------------------
 
@@ -199,9 +206,7 @@ class ArmSimulator:
         self._draw_measurement()
 
     def _update_events(self):
-        k = self.k
-        loaded = (0 <= self._k_pickup <= k) and not (0 <= self._k_release <= k)
-        self.model.set_payload(self.config.payload_mass if loaded else 0.0)
+        self.model.set_payload(payload_at_sample(self.config, self.k))
 
     def _draw_measurement(self):
         # eq. 2.47: qd_m(k) = qd(k) + N(k); one draw per sample and stream

@@ -5,9 +5,8 @@ lockstep nodes (SPEC.md "Timing"), so the numbers of a sweep speak for them::
 
     for k = 0, 1, ..., K-1:
         y(k), u(k-1) = sim.measured_velocity, sim.applied_effort   # /joint_states k
-        if k > 0: identifier.predict(u(k-1))                       # yhat(k)
-        identifier.update(y(k))                                    # E_o(k), weights
-        (undo the update if it diverged: last good state, as the node does)
+        identifier.step(y(k), u(k-1) if k > 0)                     # yhat(k); E_o(k),
+        (the node's guarded step: undone if it diverged)           # weights
         snapshot(k) = A, B, C, E_o(k)                              # /sernn/weights k
         u(k) = controller.compute(k, y(k), snapshot(k))            # /effort_controller/commands
         sim.step(u(k))                                             # -> sample k+1
@@ -26,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sernn_ident.divergence import diverged
+from sernn_ident.guarded_step import GuardedIdentifier
 
 from .metrics import compute_metrics
 from .scenario import Scenario, load_scenario
@@ -127,28 +126,16 @@ def run(scenario, progress=None):
     log['t'] = np.arange(K) * sim.Ts
     log['alpha'] = np.zeros(K)
     log['phase'] = np.zeros(K, dtype=int)
-    recoveries = 0
-    last_good = None
+    identifier = GuardedIdentifier(net, ident['weight_limit'], ident['covariance_trace_limit'])
     for k in range(K):
         # /joint_states k: y(k) and the torque applied over the last step u(k-1)
         y = sim.measured_velocity
         u_prev = sim.applied_effort
         log['q'][k], log['qd'][k], log['ydot'][k] = sim.q, sim.qd, y
-        if k > 0:
-            # yhat(k) = g(A^T y(k-1) + B^T u(k-1) + C^T E_o(k-1))
-            net.predict(u_prev)
-        if use_y_des:
-            net.update(y, y_des=ctrl.reference(k * sim.Ts)[1])
-        else:
-            net.update(y)
-        if diverged(net, ident['weight_limit'], ident['covariance_trace_limit']):
-            recoveries += 1
-            net.load_state_dict(last_good)
-        else:
-            last_good = net.state_dict()
-        weights = net.weights
-        snapshot = {'A': weights['A'], 'B': weights['B'], 'C': weights['C'],
-                    'E_o': net.prediction_error.copy()}
+        # yhat(k) = g(A^T y(k-1) + B^T u(k-1) + C^T E_o(k-1)), then the update on y(k)
+        identifier.step(y, u_prev if k > 0 else None,
+                        y_des=ctrl.reference(k * sim.Ts)[1] if use_y_des else None)
+        snapshot = identifier.snapshot()
         u = ctrl.compute(k, y, snapshot, position_k=sim.measured_position)
         info = ctrl.last
         log['Y'][k], log['q_d'][k], log['qd_d'][k] = info['Y'], info['q_d'], info['qd_d']
@@ -167,6 +154,7 @@ def run(scenario, progress=None):
     pickup = scenario.sim.get('payload_pickup_time', 3.0) \
         if scenario.sim.get('payload_mass', 0.0) > 0 else None
     metrics = compute_metrics(log, sim.Ts, sim.config.effort_limit, pickup_time=pickup)
+    recoveries = identifier.recoveries
     metrics['identifier_recoveries'] = recoveries
     metrics['fallbacks'] = ctrl.supervisor.fallback_count if ctrl.cfg.mode == 'loq' else 0
     metrics['sim_saturation_count'] = sim.saturation_count

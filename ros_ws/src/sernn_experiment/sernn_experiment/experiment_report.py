@@ -74,7 +74,7 @@ def load_run(bag):
         i = index.get(_stamp_ns(msg))
         if i is not None and i + 1 < K and len(msg.velocity) == P:
             log['yhat'][i + 1] = msg.velocity
-    from sernn_ident.weight_snapshot import SnapshotError, decode_snapshot
+    from sernn_node_common.weight_snapshot import SnapshotError, decode_snapshot
     for msg in by_topic.get('/sernn/weights', []):
         try:
             snapshot = decode_snapshot(msg)

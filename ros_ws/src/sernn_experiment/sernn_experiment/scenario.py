@@ -12,7 +12,8 @@ Layout (every section optional except ``reference``)::
       payload_mass: 2.3
       payload_pickup_time: 3.0
     identifier:
-      preset: thesis_proposed      # config/presets/<name>.yaml (sernn_ident)
+      preset: thesis_proposed      # config/presets/<name>.yaml (sernn_ident); the
+                                   # defaults of this section: the sernn_ident node's
       initial_weights: random      # 'random': scale * N(0, 1) from ``seed`` (the
                                    # sernn_ident node's rule); or set I, II, III, IV
       initial_weights_scale: 0.1
@@ -154,12 +155,12 @@ class Scenario:
         if bad:
             raise ValueError(f'identifier keys {bad} are not allowed; expected a subset of '
                              f'{list(_IDENT_KEYS)}')
-        ident.setdefault('preset', 'thesis_proposed')
-        ident.setdefault('initial_weights', 'random')
-        ident.setdefault('initial_weights_scale', 0.1)
-        ident.setdefault('weight_limit', 1e6)
-        ident.setdefault('covariance_trace_limit', 1e12)
-        ident.setdefault('overrides', {'network': 'single_layer'})
+        # the sernn_ident node's defaults (one table: sernn_ident.node_parameters)
+        from sernn_ident.node_parameters import DEFAULTS
+        for key in ('preset', 'initial_weights', 'initial_weights_scale', 'weight_limit',
+                    'covariance_trace_limit'):
+            ident.setdefault(key, DEFAULTS[key])
+        ident.setdefault('overrides', yaml.safe_load(DEFAULTS['preset_overrides']))
         ident.setdefault('y_des', 'reference')
         from sernn_ident.weights import INITIAL_WEIGHTS
         if ident['initial_weights'] not in INITIAL_WEIGHTS:

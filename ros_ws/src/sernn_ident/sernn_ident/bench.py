@@ -198,7 +198,7 @@ def reproduce(args):
         _progress(f'  SRLS + VFF rule {rule:>10}: success {row["success_rate"]:.2f}')
     # PUMA identification of 5.4.6 (figs. 42-49) ---------------------------------------
     try:
-        from sernn_ident.puma_identification import compare_forgetting, figures
+        from sernn_experiment.puma_identification import compare_forgetting, figures
         runs, metrics = compare_forgetting(cfgs['proposed'])
         summary['puma_5_4_6'] = metrics
         if not args.no_figures:

@@ -14,29 +14,45 @@ import os
 from pathlib import Path
 
 import yaml
+from sernn_node_common.parameter_table import ParameterError, ParameterSpec, check_value
 
-_CHOICES = {
-    'network': ('single_layer', 'two_layer', 'conventional'),
-    'linearisation': ('linear_observation', 'taylor'),
-    'estimator': ('srls', 'mrls'),
-    'mrls_error': ('posterior', 'prior'),
-    'forgetting': ('constant', 'variable'),
-    'vff_rule': ('figures', 'pseudocode', 'change'),
-    'mrls_q_reset': ('none', 'seed', 'zero'),
-    'vff_signal': ('measured', 'averaged'),
-}
-
-
-def check_choices(config, choices):
-    """Raise ``ValueError`` naming the first attribute of ``config`` not in its choices.
-
-    ``choices``: ``{attribute: allowed values}``.
-    """
-    for key, allowed in choices.items():
-        value = getattr(config, key)
-        if value not in allowed:
-            raise ValueError(f'{key}={value!r} is not allowed; expected one of '
-                             f'{", ".join(allowed)}')
+S = ParameterSpec
+POSITIVE = dict(low=0, low_open=True)
+UNIT = dict(low=0, high=1, low_open=True, high_open=True)      # (0, 1)
+FACTOR = dict(low=0, high=1, low_open=True)                    # (0, 1]
+#: One row per option of :class:`IdentifierConfig` (its one validation); the
+#: defaults are the dataclass's.
+OPTIONS = (
+    S('network', 'string', None, 'architecture',
+      choices=('single_layer', 'two_layer', 'conventional')),
+    S('n_hidden', 'int', None, 'hidden neurons N; null = P', low=1, optional=True),
+    S('activation_a', 'double', None, 'slope a of g', **POSITIVE),
+    S('activation_b', 'double', None, 'saturation b of g', **POSITIVE),
+    S('clip_eps', 'double', None, 'ginv clip margin', **UNIT),
+    S('linearisation', 'string', None, 'linearisation',
+      choices=('linear_observation', 'taylor')),
+    S('estimator', 'string', None, 'estimator', choices=('srls', 'mrls')),
+    S('mrls_error', 'string', None, 'MRLS error', choices=('posterior', 'prior')),
+    S('mrls_scale', 'double', None, 'scale of the MRLS term', low=0),
+    S('mrls_q_reset', 'string', None, 'Q at covariance resets',
+      choices=('none', 'seed', 'zero')),
+    S('forgetting', 'string', None, 'forgetting', choices=('constant', 'variable')),
+    S('cff', 'double', None, 'constant forgetting factor', **FACTOR),
+    S('vff_rule', 'string', None, 'VFF rule', choices=('figures', 'pseudocode', 'change')),
+    S('vff_signal', 'string', None, 'VFF signal', choices=('measured', 'averaged')),
+    S('vff_c', 'double', None, 'Cauchy constant c', **POSITIVE),
+    S('vff_gamma_min', 'double', None, 'floor of gamma', **FACTOR),
+    S('vff_eps', 'double', None, 'eps of eq. 7.6', low=0),
+    S('gamma0', 'double', None, 'first forgetting factor', **FACTOR),
+    S('reset_period', 'int', None, 'covariance reset period r; 0 disables', low=0),
+    S('p0', 'double', None, 'P(0) = p0 I', **POSITIVE),
+    S('teaching_damping', 'double', None, 'Tikhonov damping delta', low=0),
+    S('teaching_clip', 'double', None, 'teaching signal clip', **UNIT),
+    S('trace_max', 'double', None, 'upper bound on trace(P_j); null = off', optional=True,
+      **POSITIVE),
+    S('trace_min', 'double', None, 'lower bound on trace(P_j); null = off', optional=True,
+      **POSITIVE),
+)
 
 
 @dataclasses.dataclass
@@ -121,43 +137,15 @@ class IdentifierConfig:
         self.validate()
 
     def validate(self):
-        """Check every option; raise ``ValueError`` naming key, value and what is allowed."""
-        check_choices(self, _CHOICES)
-
-        def check(key, ok, what):
-            value = getattr(self, key)
-            try:
-                good = ok(value)
-            except TypeError:
-                good = False
-            if not good:
-                raise ValueError(f'{key}={value!r} is not allowed; expected {what}')
-
-        def is_num(v):
-            return isinstance(v, (int, float)) and not isinstance(v, bool) and v == v
-
-        check('n_hidden', lambda v: v is None or (isinstance(v, int) and not isinstance(v, bool)
-                                                  and v >= 1), 'null or an integer >= 1')
-        check('activation_a', lambda v: is_num(v) and v > 0, 'a number > 0')
-        check('activation_b', lambda v: is_num(v) and v > 0, 'a number > 0')
-        check('clip_eps', lambda v: is_num(v) and 0 < v < 1, 'a number in (0, 1)')
-        check('mrls_scale', lambda v: is_num(v) and v >= 0, 'a number >= 0')
-        check('cff', lambda v: is_num(v) and 0 < v <= 1, 'a number in (0, 1]')
-        check('vff_c', lambda v: is_num(v) and v > 0, 'a number > 0')
-        check('vff_gamma_min', lambda v: is_num(v) and 0 < v <= 1, 'a number in (0, 1]')
-        check('vff_eps', lambda v: is_num(v) and v >= 0, 'a number >= 0')
-        check('gamma0', lambda v: is_num(v) and 0 < v <= 1, 'a number in (0, 1]')
-        check('reset_period', lambda v: isinstance(v, int) and not isinstance(v, bool)
-              and v >= 0, 'an integer >= 0 (0 disables)')
-        check('p0', lambda v: is_num(v) and v > 0, 'a number > 0')
-        check('teaching_damping', lambda v: is_num(v) and v >= 0, 'a number >= 0')
-        check('teaching_clip', lambda v: is_num(v) and 0 < v < 1, 'a number in (0, 1)')
-        check('trace_max', lambda v: v is None or (is_num(v) and v > 0), 'null or a number > 0')
-        check('trace_min', lambda v: v is None or (is_num(v) and v > 0), 'null or a number > 0')
+        """Check every option by its row of :data:`OPTIONS`; raise ``ValueError``
+        (:class:`~sernn_node_common.parameter_table.ParameterError`) naming key,
+        value and what is allowed."""
+        for spec in OPTIONS:
+            setattr(self, spec.name, check_value(spec, getattr(self, spec.name)))
         if self.trace_max is not None and self.trace_min is not None \
                 and self.trace_min >= self.trace_max:
-            raise ValueError(f'trace_min={self.trace_min!r} is not allowed; expected a number '
-                             f'below trace_max={self.trace_max!r}')
+            raise ParameterError('trace_min', self.trace_min,
+                                 f'a number below trace_max={self.trace_max!r}')
 
     @classmethod
     def from_dict(cls, d):
@@ -211,21 +199,23 @@ def config_dir(sub, package, marker=None):
     def ok(path):
         return path.is_dir() and (marker is None or (path / marker).exists())
 
-    candidates = []
-    root = os.environ.get('SERNN_ROS_ROOT')
-    if root:
-        candidates.append(Path(root) / 'config' / sub)
-    try:
-        from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
+    def share_dir():
+        """The installed share/ folder; None outside a sourced ROS shell."""
         try:
-            candidates.append(Path(get_package_share_directory(package)) / 'config' / sub)
-        except PackageNotFoundError:
-            pass
-    except ImportError:
-        pass
+            from ament_index_python.packages import get_package_share_directory
+            return Path(get_package_share_directory(package)) / 'config' / sub
+        except (ImportError, LookupError, OSError):
+            # PackageNotFoundError is a LookupError; an unset AMENT_PREFIX_PATH an OSError
+            return None
+
+    root = os.environ.get('SERNN_ROS_ROOT')
+    if root and ok(Path(root) / 'config' / sub):
+        return Path(root) / 'config' / sub
+    installed = share_dir()
+    if installed is not None and ok(installed):
+        return installed
     here = Path(os.path.realpath(__file__)).parent
-    candidates += [parent / 'config' / sub for parent in [here, *here.parents]]
-    for candidate in candidates:
+    for candidate in [parent / 'config' / sub for parent in [here, *here.parents]]:
         if ok(candidate):
             return candidate
     raise FileNotFoundError(f'config/{sub} not found (set SERNN_ROS_ROOT to the repository)')

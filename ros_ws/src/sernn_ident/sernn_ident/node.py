@@ -7,18 +7,20 @@ A thin adapter over :mod:`sernn_ident.network`.  Topics (remappable):
     step, u(k-1).
 ``/sernn/weights`` (std_msgs/Float64MultiArray, out)
     one snapshot per accepted sample, encoded by
-    :mod:`sernn_ident.weight_snapshot`, stamped with sample k's header stamp.
+    :mod:`sernn_node_common.weight_snapshot`, stamped with sample k's header stamp.
 ``/sernn/prediction`` (sensor_msgs/JointState, out)
     yhat(k+1) in ``velocity``, stamped with sample k (the sample it was
     predicted from), published once u(k) is known (with sample k+1).
 ``/loq_controller/reference`` (sensor_msgs/JointState, in; only with the
 averaged forgetting signal, ``vff_signal: averaged``)
     y_des(k) of eq. 7.6 in ``velocity``; sample k waits for the reference
-    stamped within Ts/2 of its own stamp (at most ``reference_timeout``).
+    whose stamp equals its own (to 1 us, for rounding; at most
+    ``reference_timeout``).
 ``/diagnostics`` (diagnostic_msgs/DiagnosticArray, out)
 
-Per sample k: ``predict(u(k-1))`` gives yhat(k), then ``update(y(k))``
-trains on it (ALGORITHM.md 4, order of one online step).  A measurement
+Per sample k, :meth:`sernn_ident.guarded_step.GuardedIdentifier.step` (the
+step the in-process loop runs too): ``predict(u(k-1))`` gives yhat(k), then
+``update(y(k))`` trains on it (ALGORITHM.md 4, order of one online step).  A measurement
 with the wrong size, a non-finite value or a value beyond the configured
 bound is not given to the estimator: the weights are kept and the sample is
 counted as rejected.  An update that leaves non-finite or exploding weights
@@ -39,52 +41,15 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from sernn_ident.config import load_preset
-from sernn_ident.divergence import diverged
+from sernn_ident.guarded_step import GuardedIdentifier
 from sernn_ident.network import build_network
-from sernn_ident.node_parameters import (ParameterError, ParameterSpec, add_set_callback,
-                                         declare)
-from sernn_ident.node_lifecycle import PublicationCounter, spin_node
-from sernn_ident.weight_snapshot import encode_snapshot
-from sernn_ident.weights import INITIAL_WEIGHTS, initial_weights
-
-PARAMETERS = (
-    ParameterSpec('preset', 'recommended',
-                  'identifier options: a preset name in config/presets/ or a YAML path'),
-    ParameterSpec('preset_overrides', '{network: single_layer}',
-                  'options that replace the preset\'s, as a YAML mapping in a string, e.g. '
-                  '"{network: single_layer, estimator: srls}"'),
-    ParameterSpec('initial_weights', 'random',
-                  'initial weights: random (scale * N(0, 1) for A, B, C in that order, from '
-                  'initial_weights_seed), zero, or the fixed sets I, II, III, or IV (random '
-                  'set of the chapter-6 benchmarks, from initial_weights_seed)',
-                  choices=INITIAL_WEIGHTS),
-    ParameterSpec('initial_weights_seed', 0, 'seed of the random initial weights',
-                  low=0, high=2**31 - 1),
-    ParameterSpec('initial_weights_scale', 0.1,
-                  'standard deviation of the random initial weights', low=0.0, high=10.0),
-    ParameterSpec('max_abs_velocity', 50.0,
-                  'a measured velocity beyond this bound [rad/s] is rejected', low=0.0, high=1e6),
-    ParameterSpec('max_abs_effort', 5000.0,
-                  'an applied effort beyond this bound [N m] is rejected', low=0.0, high=1e9),
-    ParameterSpec('weight_limit', 1e6,
-                  'an update leaving any |weight| above this is undone (divergence)',
-                  low=1.0, high=1e300),
-    ParameterSpec('covariance_trace_limit', 1e12,
-                  'an update leaving a covariance trace above this is undone (divergence)',
-                  low=1.0, high=1e300),
-    ParameterSpec('reference_timeout', 5.0,
-                  'vff_signal averaged: wall seconds to wait for y_des(k) before updating '
-                  'without it (counted)', low=0.0, high=3600.0, dynamic=True),
-    ParameterSpec('diagnostics_period', 1.0,
-                  'period of /diagnostics [s, node clock: sim time with use_sim_time]',
-                  low=0.01, high=3600.0,
-                  dynamic=True),
-    ParameterSpec('statistics_file', '',
-                  'if set, messages published per topic are written there (JSON) at exit'),
-    ParameterSpec('error_window', 100,
-                  'samples in the running RMS of the prediction error', low=1, high=100000,
-                  dynamic=True),
-)
+from sernn_ident.node_parameters import PARAMETERS
+from sernn_ident.weights import initial_weights
+from sernn_node_common.lifecycle import PublicationCounter, spin_node
+from sernn_node_common.ros_parameters import (NodeParameterError, add_set_callback,
+                                              declare_table, warn_undeclared)
+from sernn_node_common.stamps import stamp_to_ns
+from sernn_node_common.weight_snapshot import encode_snapshot
 
 
 class SernnIdentNode(Node):
@@ -92,12 +57,13 @@ class SernnIdentNode(Node):
 
     def __init__(self):
         super().__init__('sernn_ident')
-        self.params = declare(self, PARAMETERS)
+        self.params = declare_table(self, PARAMETERS)
         add_set_callback(self, PARAMETERS, self._on_parameter_change)
+        warn_undeclared(self)
         try:
             self.config = load_preset(self.params['preset'])
         except (ValueError, OSError) as error:
-            raise ParameterError(
+            raise NodeParameterError(
                 f"parameter 'preset' = {self.params['preset']!r} is invalid: {error}") from None
         try:
             overrides = yaml.safe_load(self.params['preset_overrides']) or {}
@@ -105,17 +71,16 @@ class SernnIdentNode(Node):
                 raise ValueError('expected a YAML mapping')
             self.config = self.config.replace(**overrides)
         except (ValueError, yaml.YAMLError) as error:
-            raise ParameterError(
+            raise NodeParameterError(
                 f"parameter 'preset_overrides' = {self.params['preset_overrides']!r} is "
                 f'invalid: {error}') from None
         self.net = None              # built on the first valid message (sizes from it)
+        self.identifier = None       # the guarded step around it
         self.joint_names = None
         self.previous_effort = None  # u(k-1) of the last accepted sample
-        self.last_good_state = None
         self.pending_prediction = None   # (stamp of sample k-1, yhat(k)) waiting for u(k-1)
         self.samples = 0
         self.rejected = 0
-        self.recoveries = 0
         self.errors = []
         self.counter = PublicationCounter('sernn_ident')
         self._rate_start = (time.monotonic(), 0)
@@ -193,12 +158,14 @@ class SernnIdentNode(Node):
                                   seed=self.params['initial_weights_seed'],
                                   scale=self.params['initial_weights_scale'])
         self.net = build_network(n, n, config=self.config, initial_weights=initial)
+        self.identifier = GuardedIdentifier(self.net, self.params['weight_limit'],
+                                            self.params['covariance_trace_limit'])
         self.joint_names = list(msg.name) or [f'joint_{i + 1}' for i in range(n)]
 
     # -- the online step -----------------------------------------------------
 
     def on_reference(self, msg):
-        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        stamp = stamp_to_ns(msg.header.stamp)
         self.references[stamp] = np.asarray(msg.velocity, dtype=float)
         while len(self.references) > 1000:
             self.references.popitem(last=False)
@@ -215,7 +182,7 @@ class SernnIdentNode(Node):
         if not self.needs_reference:
             self._step(msg, None)
             return
-        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        stamp = stamp_to_ns(msg.header.stamp)
         self.pending[stamp] = (msg, time.monotonic_ns())
         self._process_pending()
 
@@ -247,36 +214,28 @@ class SernnIdentNode(Node):
         if self.net is None:
             self._build_network(msg, y.size)
         stamp = msg.header.stamp
-        if self.previous_effort is not None:
+        yhat = self.identifier.step(y, u_previous if self.previous_effort is not None else None,
+                                    y_des=y_des)
+        if yhat is not None:
             # yhat(k) from x_o(k-1) = [y(k-1); u(k-1); E_o(k-1)]
-            yhat = self.net.predict(u_previous)
             self._publish_prediction(self.pending_prediction, yhat)
-        if y_des is not None and y_des.size == y.size:
-            self.net.update(y, y_des=y_des)
-        else:
-            self.net.update(y)
-        if diverged(self.net, self.params['weight_limit'],
-                    self.params['covariance_trace_limit']):
-            self.recoveries += 1
+        if self.identifier.recovered:
             self.get_logger().error(
                 f'estimator diverged at sample {self.samples}; restored the last good '
                 f'state ({self.recoveries} recoveries)')
-            self.net.load_state_dict(self.last_good_state)
-        else:
-            self.last_good_state = self.net.state_dict()
         self.previous_effort = u_previous
         self.pending_prediction = stamp
         if self.net.sample_count > 1:
             self.errors.append(float(np.sqrt(np.mean(self.net.prediction_error ** 2))))
             del self.errors[:-self.params['error_window']]
-        matrices = dict(self.net.weights, E_o=self.net.prediction_error)
-        for layer, gamma in self.net.forgetting.items():
-            matrices[f'forgetting_{layer}'] = np.ravel(gamma)
-        for layer, trace in self.net.covariance_trace.items():
-            matrices[f'covariance_trace_{layer}'] = np.ravel(trace)
-        stamp_ns = stamp.sec * 1_000_000_000 + stamp.nanosec
-        self.counter.publish(self.weights_pub, encode_snapshot(self.samples, stamp_ns, matrices))
+        self.counter.publish(self.weights_pub, encode_snapshot(
+            self.samples, stamp_to_ns(stamp), self.identifier.snapshot()))
         self.samples += 1
+
+    @property
+    def recoveries(self):
+        """Updates undone by the divergence guard."""
+        return self.identifier.recoveries if self.identifier is not None else 0
 
     def _publish_prediction(self, stamp, yhat):
         if stamp is None:

@@ -1,7 +1,8 @@
 """Analogue of thesis 5.4.6 (figs. 42-49): single-layer SERNN identifying PUMA joint velocities.
 
-The 3-joint arm of ``puma_sim`` (an optional dependency; this module is
-skipped when it is not importable) tracks variable velocity references under a
+In the experiment package, which depends on both the identifier and the
+arm (``sernn-bench`` runs it when this package is installed).  The 3-joint
+arm of ``puma_sim`` tracks variable velocity references under a
 velocity-feedback law with gravity compensation (only to generate data; the
 identifier sees the torques and measured velocities only). A 2.3 kg payload is
 picked up at k = 800 (8 s, Ts = 0.01 s). The identifier is the single-layer
@@ -10,7 +11,7 @@ Network input: torque / 100 N m.
 """
 
 import numpy as np
-
+from puma_sim.simulator import ArmSimulator, SimulatorConfig
 from sernn_ident.network import SingleLayerSERNN
 from sernn_ident.online import run_online
 
@@ -20,7 +21,6 @@ PICKUP = 800
 
 def puma_data(n_samples=1600, noise_variance=0.0):
     """Torques (n, 3) [N m] and measured joint velocities (n, 3) [rad/s]."""
-    from puma_sim.simulator import ArmSimulator, SimulatorConfig
     cfg = SimulatorConfig.from_dict(dict(payload_mass=2.3, payload_pickup_time=PICKUP * 0.01,
                                          velocity_noise_variance=noise_variance))
     sim = ArmSimulator(cfg)

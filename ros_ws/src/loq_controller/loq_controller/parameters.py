@@ -1,0 +1,124 @@
+"""The ``loq_controller`` parameters: one table (type, range or choices, description).
+
+:data:`CONFIG_PARAMETERS` are the fields of
+:class:`loq_controller.controller.ControllerConfig` (its one validation);
+their defaults are the dataclass's, changed by a preset
+(:func:`config_specs`).  :data:`NODE_PARAMETERS` are the node's own.
+Per-joint parameters (``double_array``) take 1 value (used for every joint)
+or ``n_joints`` values.  Run-time changeable: ``Q``, ``R``, ``rho``.
+"""
+
+import dataclasses
+
+from sernn_node_common.parameter_table import STATISTICS_FILE, ParameterSpec
+
+MODES = ('loq', 'pd', 'computed_torque')
+PRESET_NAMES = ('default', 'thesis')
+
+
+def _spec(name, kind, description, **allowed):
+    return ParameterSpec(name, kind, None, description, **allowed)
+
+
+POSITIVE = dict(low=0, low_open=True)
+NON_NEGATIVE = dict(low=0)
+
+CONFIG_PARAMETERS = (
+    _spec('mode', 'string', 'loq (the LOQ law, eq. 7.4), pd (fixed gains, no model) or '
+          'computed_torque (oracle: the true arm model)', choices=MODES),
+    _spec('n_joints', 'int', 'P = M, joints controlled', low=1, high=64),
+    _spec('Ts', 'double', 'sampling period [s]', **POSITIVE),
+    _spec('q0', 'double_array', 'known initial (rest) position Y(0) the integrator starts '
+          'from [rad]'),
+    _spec('activation_a', 'double', 'slope a of g (must equal the identifier\'s)', **POSITIVE),
+    _spec('activation_b', 'double', 'saturation b of g (must equal the identifier\'s)',
+          **POSITIVE),
+    _spec('clip_eps', 'double', 'ginv clips its argument to +-(1 - clip_eps) b', low=0, high=1,
+          low_open=True, high_open=True),
+    _spec('Q', 'double_array', 'diagonal of the tracking weight Q of eq. 7.1 (positive '
+          'definite); may change at run time', runtime=True, **POSITIVE),
+    _spec('R', 'double_array', 'diagonal of the effort weight R of eq. 7.1 [1/(N m)^2]; may '
+          'change at run time', runtime=True, **NON_NEGATIVE),
+    _spec('rho', 'double_array', 'position-over-velocity weight rho of eq. 7.1 [1/s]; may '
+          'change at run time', runtime=True, **NON_NEGATIVE),
+    _spec('torque_limit', 'double_array', 'actuator limit per joint [N m] (the simulator\'s)',
+          **POSITIVE),
+    _spec('clip_torque', 'bool', 'clip the command to torque_limit (off in the thesis preset)'),
+    _spec('reference_prediction', 'string', 'exact: q_d((k+1) Ts) from the reference; euler: '
+          'the thesis\'s Y_d(k+1) = Y_d(k) + ydot_d(k) Ts', choices=('exact', 'euler')),
+    _spec('position_observation', 'string', 'ginv: p = ginv(position) as eq. 7.1; linear: '
+          'p = position', choices=('ginv', 'linear')),
+    _spec('position_source', 'string', 'integrated: Y(k) from the measured velocity (eq. '
+          '2.48, the thesis); measured: the encoder reading (beyond the thesis)',
+          choices=('integrated', 'measured')),
+    _spec('effort_weight', 'string', 'absolute: R as in eq. 7.1 (thesis); relative: R_j '
+          'scaled by (B Q B^T)_jj of the current snapshot', choices=('absolute', 'relative')),
+    _spec('velocity_blend', 'double', 'K: the law uses ydot(k) - (1 - K) E_o(k); 1 = the '
+          'measured velocity (thesis)', low=0, high=1, low_open=True),
+    _spec('pd_kp', 'double_array', 'safe law / PD proportional gains [N m/rad]', **NON_NEGATIVE),
+    _spec('pd_kd', 'double_array', 'safe law / PD derivative gains [N m s/rad]', **NON_NEGATIVE),
+    _spec('pd_ki', 'double_array', 'safe law / PD integral gains [N m/(rad s)]', **NON_NEGATIVE),
+    _spec('pd_integral_limit', 'double', 'bound on the PID integral torque [N m]',
+          **NON_NEGATIVE),
+    _spec('ct_kp', 'double_array', 'computed-torque outer loop stiffness [1/s^2]',
+          **NON_NEGATIVE),
+    _spec('ct_kd', 'double_array', 'computed-torque outer loop damping [1/s]', **NON_NEGATIVE),
+    _spec('startup', 'bool', 'start-up PD phase with blended hand-over'),
+    _spec('startup_min_time', 'double', 'shortest start-up phase [s]', **NON_NEGATIVE),
+    _spec('startup_error_threshold', 'double', 'running RMS of E_o below which the LOQ law '
+          'takes over [rad/s]', **POSITIVE),
+    _spec('error_window', 'double', 'time constant of that running RMS [s]', **POSITIVE),
+    _spec('blend_time', 'double', 'duration of the linear hand-over ramp [s]', **NON_NEGATIVE),
+    _spec('supervisor', 'bool', 'fall back to the safe law on implausible torque or error'),
+    _spec('supervisor_torque_ratio', 'double', '|U*_j| above this times torque_limit_j '
+          'counts as implausible', **POSITIVE),
+    _spec('supervisor_samples', 'int', 'consecutive implausible samples that trigger the '
+          'fallback', low=1, high=1000000),
+    _spec('supervisor_error_threshold', 'double', 'running RMS of E_o that triggers the '
+          'fallback [rad/s]', **POSITIVE),
+    _spec('supervisor_position_error', 'double', 'max |Y - q_d| that triggers the fallback '
+          '[rad]', **POSITIVE),
+    _spec('supervisor_hold_time', 'double', 'least time in fallback before a new hand-over '
+          '[s]', **NON_NEGATIVE),
+    _spec('torque_rate_limit', 'double', 'max |dU/dt| per joint [N m/s] while the LOQ torque '
+          'has a share; 0 = off', **NON_NEGATIVE),
+    _spec('weight_filter_time', 'double', 'time constant [s] of a low-pass on the snapshot\'s '
+          'A, B, C; 0 = off (thesis: the latest weights)', **NON_NEGATIVE),
+    _spec('b_min_singular_ratio', 'double', 'floor of the singular values of B, as a fraction '
+          'of the largest; 0 = off', low=0, high=1, high_open=True),
+    _spec('dither_amplitude', 'double_array', 'standard deviation of a Gaussian PE dither '
+          'added to the torque [N m]', **NON_NEGATIVE),
+    _spec('dither_time', 'double', 'dither only during the first dither_time seconds; '
+          '0 = always', **NON_NEGATIVE),
+    _spec('dither_seed', 'int', 'seed of the dither generator', low=-2**63, high=2**63 - 1),
+)
+
+NODE_PARAMETERS = (
+    ParameterSpec('preset', 'string', 'default',
+                  'controller preset: default (every start-up measure found useful) or '
+                  'thesis (the pure law of eq. 7.4)', choices=PRESET_NAMES),
+    ParameterSpec('reference_file', 'string', '',
+                  'YAML file with a "reference:" mapping (a scenario file works); '
+                  'empty: hold the initial position'),
+    ParameterSpec('snapshot_timeout', 'double', 5.0,
+                  'wall-clock seconds to wait for the snapshot of the current sample',
+                  low=0.0, high=3600.0, runtime=True),
+    ParameterSpec('max_snapshot_age', 'int', 10,
+                  'oldest snapshot [samples] used when the current one is late', low=0,
+                  high=1000000, runtime=True),
+    ParameterSpec('oracle_sim_params_file', 'string', '',
+                  'mode computed_torque: the puma_sim params file whose model the oracle '
+                  'reads (payload events included)'),
+    STATISTICS_FILE,
+    ParameterSpec('diagnostics_period', 'double', 1.0,
+                  'period of /diagnostics [s, node clock: sim time with use_sim_time]',
+                  low=0.01, high=3600.0),
+)
+
+
+def config_specs(preset):
+    """:data:`CONFIG_PARAMETERS` with the defaults of ``preset`` (node declaration)."""
+    from .controller import ControllerConfig
+    defaults = ControllerConfig.from_dict({}, preset=preset).to_dict()
+    return tuple(dataclasses.replace(spec, default=defaults[spec.name])
+                 for spec in CONFIG_PARAMETERS)

@@ -1,0 +1,85 @@
+"""What every node of this project does the same way: spin, stop, count, report.
+
+:func:`spin_node` is the Jazzy ``main()`` of ros2/demos (``rclpy.init``;
+spin; ``KeyboardInterrupt``/``ExternalShutdownException`` end it quietly; a
+parameter the node cannot start with ends it with exit code 2 and one line
+naming parameter, value and what is allowed; finally ``write_statistics``,
+``destroy_node`` and ``try_shutdown``).  A node with a ``done`` future (the
+simulator: it stops after its last sample) is spun until that future
+completes and its result is the exit code.  :class:`PublicationCounter`
+counts the messages a node publishes per topic and writes them to its
+``statistics_file`` at exit, which the experiment runner compares with what
+the recorder received.
+"""
+
+import json
+import sys
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+
+from .parameter_table import ParameterError
+from .ros_parameters import NodeParameterError
+
+EXIT_OK, EXIT_PARAMETER = 0, 2
+
+
+class PublicationCounter:
+    """``publish(publisher, msg)`` that counts per topic; ``write(path, **extra)``."""
+
+    def __init__(self, node_name):
+        self.node_name = node_name
+        self.published = {}
+
+    def publish(self, publisher, msg):
+        publisher.publish(msg)
+        topic = publisher.topic_name
+        self.published[topic] = self.published.get(topic, 0) + 1
+
+    def write(self, path, **extra):
+        """Write ``{node, published, **extra}`` as JSON to ``path`` (nothing if empty)."""
+        if path:
+            with open(path, 'w') as stream:
+                json.dump({'node': self.node_name, 'published': self.published, **extra},
+                          stream, indent=1)
+
+
+def exit_on_parameter_error(logger_name, error):
+    """Print ``error`` as one fatal log line and leave with exit code 2."""
+    print(f'[FATAL] [{logger_name}]: {error}', file=sys.stderr, flush=True)
+    sys.exit(EXIT_PARAMETER)
+
+
+def spin_node(node_class, name, args=None):
+    """Create ``node_class()`` and spin it until shutdown (see the module docstring).
+
+    Returns the exit code (0; or the result of the node's ``done`` future).
+    """
+    rclpy.init(args=args)
+    node = None
+    code = EXIT_OK
+    executor = SingleThreadedExecutor()
+    try:
+        node = node_class()
+        executor.add_node(node)
+        done = getattr(node, 'done', None)
+        if done is not None:
+            executor.spin_until_future_complete(done)
+            if done.done():
+                code = done.result()
+        else:
+            executor.spin()
+    except NodeParameterError as error:
+        exit_on_parameter_error(name, error)
+    except ParameterError as error:
+        exit_on_parameter_error(name, f'parameter {error}')
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        executor.shutdown()
+        if node is not None:
+            if hasattr(node, 'write_statistics'):
+                node.write_statistics()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code

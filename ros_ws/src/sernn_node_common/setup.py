@@ -1,0 +1,21 @@
+from setuptools import find_packages, setup
+
+package_name = 'sernn_node_common'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='sernn_ros maintainers',
+    maintainer_email='maintainers@sernn-ros.dev',
+    description=('What the sernn_ros nodes share: snapshot codec, parameter tables, '
+                 'lifecycle, counters, stamps.'),
+    license='Apache-2.0',
+    extras_require={'test': ['pytest']},
+)
