@@ -1,32 +1,60 @@
-# Parameters of the loq_controller node (written by scripts/write_controller_config.py
-# from the 'default' preset; every parameter: loq_controller/controller.py ControllerConfig).
-# Start: ros_ws/install/loq_controller/lib/loq_controller/loq_controller \
-#            --ros-args --params-file config/loq_controller.yaml
+# Parameters of the loq_controller node, written by scripts/write_node_configs.py
+# from loq_controller/parameters.py and the 'default' preset. The start-up
+# measures (startup, supervisor, dither, torque_rate_limit, ...) take their values
+# from the preset; set any of them here to override it.
+# Start: ros_ws/install/loq_controller/lib/loq_controller/loq_controller --ros-args --params-file config/loq_controller.yaml
 loq_controller:
   ros__parameters:
     use_sim_time: true
-    preset: default              # default | thesis (the pure law of eq. 7.4, every extension off)
-    # The start-up measures (startup, supervisor, dither, torque_rate_limit, ...) take
-    # their values from the preset; set any of them here to override it.
-    reference_file: ''           # YAML with a 'reference:' mapping (a scenario file); '' = hold q0
-    snapshot_timeout: 5.0        # [s wall] wait for the snapshot of the current sample
-    max_snapshot_age: 10         # [samples] oldest snapshot used when the current one is late
-    oracle_sim_params_file: ''   # mode computed_torque: the puma_sim params file
-    statistics_file: ''          # if set: messages published per topic, JSON, written at exit
-    diagnostics_period: 1.0      # [s, node clock]
+    # controller preset: default (every start-up measure found useful) or thesis (the pure law
+    # of eq. 7.4)
+    preset: default
+    # YAML file with a "reference:" mapping (a scenario file works); empty: hold the initial
+    # position
+    reference_file: ''
+    # wall-clock seconds to wait for the snapshot of the current sample
+    snapshot_timeout: 5.0
+    # oldest snapshot [samples] used when the current one is late
+    max_snapshot_age: 10
+    # mode computed_torque: the puma_sim params file whose model the oracle reads (payload
+    # events included)
+    oracle_sim_params_file: ''
+    # if set, messages published per topic are written there (JSON) at exit; its folder must
+    # exist
+    statistics_file: ''
+    # period of /diagnostics [s, node clock: sim time with use_sim_time]
+    diagnostics_period: 1.0
+    # loq (the LOQ law, eq. 7.4), pd (fixed gains, no model) or computed_torque (oracle: the
+    # true arm model)
     mode: loq
+    # P = M, joints controlled
     n_joints: 3
+    # sampling period [s]
     Ts: 0.01
+    # known initial (rest) position Y(0) the integrator starts from [rad]
     q0: [0.0, 0.0, 0.0]
+    # slope a of g (must equal the identifier's)
     activation_a: 1.0
+    # saturation b of g (must equal the identifier's)
     activation_b: 3.0
-    position_source: integrated
+    # diagonal of the tracking weight Q of eq. 7.1 (positive definite); may change at run time
     Q: [1.0, 1.0, 1.0]
+    # diagonal of the effort weight R of eq. 7.1 [1/(N m)^2]; may change at run time
     R: [1.0e-06, 1.0e-06, 1.0e-06]
+    # position-over-velocity weight rho of eq. 7.1 [1/s]; may change at run time
     rho: [20.0, 20.0, 20.0]
+    # actuator limit per joint [N m] (the simulator's)
     torque_limit: [97.6, 186.4, 89.4]
+    # integrated: Y(k) from the measured velocity (eq. 2.48, the thesis); measured: the
+    # encoder reading (beyond the thesis)
+    position_source: integrated
+    # safe law / PD proportional gains [N m/rad]
     pd_kp: [3000.0, 6000.0, 300.0]
+    # safe law / PD derivative gains [N m s/rad]
     pd_kd: [100.0, 200.0, 3.0]
+    # safe law / PD integral gains [N m/(rad s)]
     pd_ki: [0.0, 0.0, 0.0]
+    # computed-torque outer loop stiffness [1/s^2]
     ct_kp: [400.0, 400.0, 400.0]
+    # computed-torque outer loop damping [1/s]
     ct_kd: [40.0, 40.0, 40.0]

@@ -1,34 +1,75 @@
-# Defaults of the puma_sim node (the simulated PUMA arm).  Every parameter,
-# its range and its thesis source: ros_ws/src/puma_sim/puma_sim/config.py.
-# Run:  ros_ws/install/puma_sim/lib/puma_sim/puma_sim --ros-args --params-file config/puma_sim.yaml
+# Defaults of the puma_sim node (the simulated PUMA arm), written by
+# scripts/write_node_configs.py from puma_sim/config.py parameter_specs().
+# Start: ros_ws/install/puma_sim/lib/puma_sim/puma_sim --ros-args --params-file config/puma_sim.yaml
 puma_sim:
   ros__parameters:
-    arm_model: puma3                # Appendix A 3-joint closed form (plant of ch. 7)
+    # arm: 'puma3' = the 3-joint closed form of thesis Appendix A (plant of ch. 7); 'puma600'
+    # = the six-joint PUMA 600 of chapter 2 (tables 2.2-2.4)
+    arm_model: puma3
+    # joint names in command/state order, one per joint, unique
     joint_names: [joint_1, joint_2, joint_3]
-    sample_time: 0.01               # Ts [s], section 2.8.1
-    integrator: rk4                 # rk4 (default) | euler (thesis eq. 2.45-2.46)
-    substeps: 0                     # steps per sample; 0 = rk4: 4, euler: 1 (the thesis)
-    duration: 0.0                   # [s], 0 = run until stopped
-    initial_position: [0.0, 0.0, 0.0]   # q(0) [rad]
-    initial_velocity: [0.0, 0.0, 0.0]   # qd(0) [rad/s]
-    velocity_noise_variance: 0.01   # sigma^2 [(rad/s)^2], eq. 2.47
-    noise_seed: 1                   # -1 = from the clock (eq. 2.49)
-    publish_position: false         # the thesis measures velocity only
-    position_noise_variance: 0.0    # [rad^2]
-    payload_mass: 0.0               # [kg]; 7.4.2: 2.3 kg at 3 s
-    payload_pickup_time: 3.0        # [s], < 0 = never
-    payload_release_time: -1.0      # [s], < 0 = never
-    viscous_friction: [0.0, 0.0, 0.0]   # [N m s/rad]
-    coulomb_friction: [0.0, 0.0, 0.0]   # [N m]
-    disturbance_torque: [0.0, 0.0, 0.0] # [N m]
-    disturbance_start_time: 0.0     # [s]
-    disturbance_end_time: -1.0      # [s], < 0 = never
-    effort_limit: [97.6, 186.4, 89.4]   # [N m], PUMA 560 peak torques (not in the thesis)
-    mode: lockstep                  # lockstep | realtime
-    speed_factor: 1.0               # realtime: sim seconds per wall second
-    command_timeout: 0.5            # realtime: [s] wall without a command -> safe stop
-    safe_stop: brake                # brake (qd = 0, q held) | zero_torque
-    min_state_subscribers: 1        # lockstep: wait for this many /joint_states subscribers
-    startup_timeout: 20.0           # lockstep: [s] wall, then state 0 anyway; 0 = wait forever
-    diagnostics_period: 1.0         # [s] (realtime: wall, lockstep: sim time)
-    statistics_file: ''           # if set: messages published per topic, JSON, written at exit
+    # sample period Ts [s] (thesis 2.8.1: 0.01)
+    sample_time: 0.01
+    # 'rk4' = classical Runge-Kutta 4 with substeps (default, accurate); 'euler' = the
+    # thesis's eq. 2.45-2.46
+    integrator: rk4
+    # integrator steps per sample period; 0 = the integrator's default (rk4: 4; euler: 1, i.e.
+    # exactly eq. 2.45-2.46 on Ts)
+    substeps: 0
+    # simulated time [s] after which the node stops (0 = forever)
+    duration: 0.0
+    # q(0) [rad], 1 or n values
+    initial_position: [0.0, 0.0, 0.0]
+    # qd(0) [rad/s], 1 or n values
+    initial_velocity: [0.0, 0.0, 0.0]
+    # variance of the white Gaussian velocity measurement noise [(rad/s)^2] (eq. 2.47: 0.01);
+    # may change at run time
+    velocity_noise_variance: 0.01
+    # seed of the measurement noise; -1 = from the clock as eq. 2.49 (hour*10000 + minute*100
+    # + second)
+    noise_seed: 1
+    # also publish a measured position (encoders); the thesis measures velocity only
+    publish_position: false
+    # variance of the position measurement noise [rad^2]; may change at run time
+    position_noise_variance: 0.0
+    # payload [kg] (7.4.2: 2.3 kg); 3-joint arm: point mass at link frame 3 origin (added to
+    # m3 as Appendix A does); 6-joint arm: at link frame 6 origin
+    payload_mass: 0.0
+    # time [s] the payload is picked up (sample round(t/Ts); 7.4.2: 3 s, 5.4.6: 8 s); < 0 =
+    # never
+    payload_pickup_time: 3.0
+    # time [s] the payload is released (after the pick-up); < 0 = never
+    payload_release_time: -1.0
+    # viscous friction coefficients [N m s/rad], 1 or n values
+    viscous_friction: [0.0, 0.0, 0.0]
+    # Coulomb friction torques [N m] (tau_f = -F sign(qd)), 1 or n values
+    coulomb_friction: [0.0, 0.0, 0.0]
+    # external disturbance torque [N m] added at the joints, 1 or n values
+    disturbance_torque: [0.0, 0.0, 0.0]
+    # disturbance on from this time [s]
+    disturbance_start_time: 0.0
+    # disturbance off from this time [s]; < 0 = never
+    disturbance_end_time: -1.0
+    # actuator torque limits [N m], commands are saturated to +-limit and counted (default:
+    # PUMA 560 peak torques; the thesis gives none), 1 or n values
+    effort_limit: [97.6, 186.4, 89.4]
+    # 'lockstep' = publish state k, wait for the command u(k), step (deterministic);
+    # 'realtime' = step on a wall-clock timer, zero-order hold
+    mode: lockstep
+    # realtime: simulated seconds per wall second
+    speed_factor: 1.0
+    # realtime: wall time [s] without a valid command before the safe stop
+    command_timeout: 0.5
+    # realtime safe stop: 'brake' = joint brakes engaged (qd = 0, q held, as the PUMA's power-
+    # off brakes); 'zero_torque' = commanded torque 0
+    safe_stop: brake
+    # lockstep: subscribers to the state topic to wait for before publishing state 0
+    min_state_subscribers: 1
+    # lockstep: wall time [s] to wait for min_state_subscribers and a command publisher before
+    # publishing state 0 anyway (with a warning); 0 = wait forever
+    startup_timeout: 20.0
+    # period [s] of /diagnostics (realtime: wall time; lockstep: sim time)
+    diagnostics_period: 1.0
+    # if set, messages published per topic are written there (JSON) at exit; its folder must
+    # exist
+    statistics_file: ''

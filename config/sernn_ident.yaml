@@ -1,23 +1,40 @@
-# Parameters of the sernn_ident node (identifier of the arm's joint velocities).
+# Parameters of the sernn_ident node (identifier of the arm's joint velocities),
+# written by scripts/write_node_configs.py from sernn_ident/node_parameters.py.
+# The defaults are the closed-loop identifier of the scenarios. The thesis's
+# printed reading is preset_overrides '{network: single_layer}' (MRLS, gamma_min
+# 0.7): with the pure law it diverged in every run measured.
 # Start: ros_ws/install/sernn_ident/lib/sernn_ident/sernn_ident --ros-args --params-file config/sernn_ident.yaml
 sernn_ident:
   ros__parameters:
     use_sim_time: true
-    preset: thesis_proposed      # config/presets/<name>.yaml, or a path to a preset YAML
-    # The closed-loop identifier of the scenarios: the single-layer net of eq. 7.2
-    # (A, B, C: what the LOQ law needs), SRLS, VFF floored at 0.95, with the averaged
-    # signal of eq. 7.6 (y_des from /loq_controller/reference). The thesis's printed
-    # reading is '{network: single_layer}' (MRLS, gamma_min 0.7): with the pure law it
-    # diverged in every run measured (docs/results/chapter7.md).
+    # identifier options: a preset name in config/presets/ or a YAML path
+    preset: thesis_proposed
+    # options that replace the preset's, as a YAML mapping in a string, e.g. "{network:
+    # single_layer, estimator: srls}"
     preset_overrides: '{network: single_layer, estimator: srls, vff_gamma_min: 0.95, vff_signal: averaged}'
-    initial_weights: random      # random | zero | I | II | III | IV
+    # initial weights: random (scale * N(0, 1) for A, B, C in that order, from
+    # initial_weights_seed), zero, or the fixed sets I, II, III, or IV (random set of the
+    # chapter-6 benchmarks, from initial_weights_seed)
+    initial_weights: random
+    # seed of the random initial weights
     initial_weights_seed: 0
+    # standard deviation of the random initial weights
     initial_weights_scale: 0.1
-    max_abs_velocity: 50.0       # [rad/s] measurements beyond are rejected
-    max_abs_effort: 5000.0       # [N m]
-    weight_limit: 1.0e6          # divergence detection: |w| above -> undo the update
-    covariance_trace_limit: 1.0e12
-    diagnostics_period: 1.0      # [s]
-    reference_timeout: 5.0       # [s wall] vff_signal averaged: wait for y_des(k)
-    error_window: 100            # samples in the running prediction-error RMS
-    statistics_file: ''          # if set: messages published per topic, JSON, written at exit
+    # a measured velocity beyond this bound [rad/s] is rejected
+    max_abs_velocity: 50.0
+    # an applied effort beyond this bound [N m] is rejected
+    max_abs_effort: 5000.0
+    # an update leaving any |weight| above this is undone (divergence)
+    weight_limit: 1000000.0
+    # an update leaving a covariance trace above this is undone (divergence)
+    covariance_trace_limit: 1000000000000.0
+    # vff_signal averaged: wall seconds to wait for y_des(k) before updating without it
+    # (counted)
+    reference_timeout: 5.0
+    # period of /diagnostics [s, node clock: sim time with use_sim_time]
+    diagnostics_period: 1.0
+    # samples in the running RMS of the prediction error
+    error_window: 100
+    # if set, messages published per topic are written there (JSON) at exit; its folder must
+    # exist
+    statistics_file: ''

@@ -6,10 +6,11 @@ three-node lockstep loop runs exactly the configuration that
 :mod:`sernn_experiment.closed_loop` runs in process.
 """
 
-import dataclasses
 from pathlib import Path
 
+import numpy as np
 import yaml
+from sernn_node_common.parameter_table import check_value
 
 #: Topics of an experiment, with their types (what the recorder records).
 EXPERIMENT_TOPICS = {
@@ -25,28 +26,21 @@ EXPERIMENT_TOPICS = {
 }
 
 
-def _as_ros_value(value, like):
-    """``value`` with the ROS parameter type of ``like`` (floats stay floats)."""
-    if isinstance(like, bool) or like is None:
-        return value
-    if isinstance(like, float) and isinstance(value, (int, float)):
-        return float(value)
-    if isinstance(like, (list, tuple)) and isinstance(value, (list, tuple)):
-        if like and isinstance(like[0], float):
-            return [float(v) for v in value]
-        return list(value)
-    return value
+def _as_ros_values(specs, values, n):
+    """``values`` validated by their rows of a node's table, as ROS parameter values."""
+    by_name = {spec.name: spec for spec in specs}
+    ros = {}
+    for key, value in values.items():
+        value = check_value(by_name[key], value, n)
+        ros[key] = value.tolist() if isinstance(value, np.ndarray) else value
+    return ros
 
 
 def sim_parameters(scenario, state_readers=2, mode='lockstep'):
     """``puma_sim`` parameters of ``scenario`` (noise seed, duration, lockstep)."""
-    from puma_sim.config import SimulatorConfig
-    defaults = SimulatorConfig().to_dict() if hasattr(SimulatorConfig, 'to_dict') \
-        else {f.name: getattr(SimulatorConfig(), f.name)
-              for f in dataclasses.fields(SimulatorConfig)}
-    params = {}
-    for key, value in scenario.sim.items():
-        params[key] = _as_ros_value(value, defaults.get(key))
+    from puma_sim.config import ARM_MODELS, parameter_specs
+    arm_model = scenario.sim.get('arm_model', 'puma3')
+    params = _as_ros_values(parameter_specs(arm_model), scenario.sim, ARM_MODELS[arm_model])
     params.update(duration=float(scenario.duration), mode=mode,
                   min_state_subscribers=int(state_readers))
     return params
@@ -70,11 +64,10 @@ def identifier_parameters(scenario):
 
 def controller_parameters(scenario, reference_file, sim_params_file=None):
     """``loq_controller`` parameters of ``scenario``."""
-    from loq_controller.controller import ControllerConfig
+    from loq_controller.parameters import config_specs
     ctrl = dict(scenario.controller)
     preset = ctrl.pop('preset', 'default')
-    defaults = ControllerConfig.from_dict({}, preset=preset).to_dict()
-    params = {key: _as_ros_value(value, defaults.get(key)) for key, value in ctrl.items()}
+    params = _as_ros_values(config_specs(preset), ctrl, ctrl['n_joints'])
     params.update(preset=preset, reference_file=str(reference_file))
     if sim_params_file is not None:
         params['oracle_sim_params_file'] = str(sim_params_file)
