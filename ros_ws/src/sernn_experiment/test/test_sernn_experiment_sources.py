@@ -1,4 +1,4 @@
-"""``colcon test --packages-select sernn_experiment``: flake8 and docstrings (pep257 D100, D101)."""
+"""colcon test of this package: flake8 and docstrings (pep257 D100-D101)."""
 
 from pathlib import Path
 
