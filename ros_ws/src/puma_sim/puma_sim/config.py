@@ -116,37 +116,38 @@ class SimulatorConfig:
     """Validated simulator (and node) configuration; see :func:`parameter_specs`.
 
     Per-joint arrays are numpy arrays of shape (n,).  Build with
-    :meth:`from_dict`; ``SimulatorConfig()`` gives all defaults.
+    :meth:`from_dict`; ``SimulatorConfig()`` gives all defaults (the table's:
+    a field left ``None`` takes its parameter's default).
     """
 
-    arm_model: str = 'puma3'
+    arm_model: str = None
     joint_names: list = None
-    sample_time: float = 0.01
-    integrator: str = 'rk4'
-    substeps: int = 0
-    duration: float = 0.0
+    sample_time: float = None
+    integrator: str = None
+    substeps: int = None
+    duration: float = None
     initial_position: np.ndarray = None
     initial_velocity: np.ndarray = None
-    velocity_noise_variance: float = 0.01
-    noise_seed: int = 1
-    publish_position: bool = False
-    position_noise_variance: float = 0.0
-    payload_mass: float = 0.0
-    payload_pickup_time: float = 3.0
-    payload_release_time: float = -1.0
+    velocity_noise_variance: float = None
+    noise_seed: int = None
+    publish_position: bool = None
+    position_noise_variance: float = None
+    payload_mass: float = None
+    payload_pickup_time: float = None
+    payload_release_time: float = None
     viscous_friction: np.ndarray = None
     coulomb_friction: np.ndarray = None
     disturbance_torque: np.ndarray = None
-    disturbance_start_time: float = 0.0
-    disturbance_end_time: float = -1.0
+    disturbance_start_time: float = None
+    disturbance_end_time: float = None
     effort_limit: np.ndarray = None
-    mode: str = 'lockstep'
-    speed_factor: float = 1.0
-    command_timeout: float = 0.5
-    safe_stop: str = 'brake'
-    min_state_subscribers: int = 1
-    startup_timeout: float = 20.0
-    diagnostics_period: float = 1.0
+    mode: str = None
+    speed_factor: float = None
+    command_timeout: float = None
+    safe_stop: str = None
+    min_state_subscribers: int = None
+    startup_timeout: float = None
+    diagnostics_period: float = None
     _validated: bool = field(default=False, repr=False, compare=False)
 
     def __post_init__(self):

@@ -15,6 +15,7 @@ cost (``sernn-bench`` measures the step).
 import numpy as np
 
 _SHARED = ('cfg',)
+_IMMUTABLE = (int, float, bool, str, type(None), np.float64, np.int64)
 
 
 class Checkpoint:
@@ -23,11 +24,89 @@ class Checkpoint:
     def __init__(self):
         self._objects = {}     # id(obj) -> (obj, {attr: saved value})
         self._buffers = {}     # (id(obj), attr) -> ndarray buffer
+        self._plan = None      # [(vars(obj), saved, [(attr, buffer)], [attr])] of the last walk
 
     def save(self, root):
         """Remember the state of ``root`` (and the objects it holds)."""
+        if self._plan is not None and self._refresh():
+            return
         self._objects = {}
         self._walk(root, {})
+        self._plan = self._make_plan()
+
+    def _make_plan(self):
+        """The last walk as flat lists, for :meth:`_refresh`; None if not flat.
+
+        Per object: its ``vars``, the saved values, the array attributes
+        ``(attr, buffer, first)`` (``first``: ``(vars, attr)`` of the name an
+        aliased array was first seen under, else None) and the other attributes.
+        """
+        plan, first_seen = [], {}
+        for obj, saved in self._objects.values():
+            state = vars(obj)
+            arrays, others = [], []
+            for attr, value in saved.items():
+                if (isinstance(value, tuple) and value and all(
+                        type(v) is np.ndarray for v in value)) or (
+                        isinstance(value, dict)
+                        and all(type(v) in _IMMUTABLE for v in value.values())):
+                    others.append(attr)                # copied by _refresh
+                elif isinstance(value, np.ndarray):
+                    first = first_seen.get(id(value))
+                    if first is None:
+                        first_seen[id(value)] = (state, attr)
+                    arrays.append((attr, value, first))
+                elif type(value) in _IMMUTABLE or attr in _SHARED or hasattr(value, '__dict__'):
+                    others.append(attr)
+                else:
+                    return None                        # walk each time
+            plan.append((state, saved, arrays, others))
+        self._unique_arrays = len(first_seen)
+        return plan
+
+    def _refresh(self):
+        """Save along the last walk's plan; False (nothing changed) if the state's
+        structure differs from it (an attribute added, an array resized or
+        re-aliased, ...)."""
+        ids = set()
+        for state, saved, arrays, others in self._plan:
+            if len(state) != len(saved):
+                return False
+            for attr, buffer, first in arrays:
+                value = state.get(attr)
+                if type(value) is not np.ndarray or value.shape != buffer.shape \
+                        or value.dtype != buffer.dtype:
+                    return False
+                if first is None:
+                    ids.add(id(value))
+                elif value is not first[0][first[1]]:
+                    return False
+            for attr in others:
+                value, old = state.get(attr), saved[attr]
+                if type(old) is tuple:
+                    if type(value) is not tuple or len(value) != len(old) or any(
+                            type(v) is not np.ndarray for v in value):
+                        return False
+                elif type(old) is dict:
+                    if type(value) is not dict or any(
+                            type(v) not in _IMMUTABLE for v in value.values()):
+                        return False
+                elif not (type(value) in _IMMUTABLE or attr in _SHARED or value is old):
+                    return False
+        if len(ids) != self._unique_arrays:
+            return False                               # two names now share an array
+        for state, saved, arrays, others in self._plan:
+            for attr, buffer, first in arrays:
+                if first is None:
+                    np.copyto(buffer, state[attr])
+            for attr in others:
+                value = state[attr]
+                if type(value) is tuple:
+                    value = tuple(v.copy() for v in value)
+                elif type(value) is dict:
+                    value = dict(value)
+                saved[attr] = value
+        return True
 
     def _walk(self, obj, arrays):
         if id(obj) in self._objects:
@@ -35,7 +114,7 @@ class Checkpoint:
         saved = {}
         self._objects[id(obj)] = (obj, saved)
         for attr, value in vars(obj).items():
-            if attr in _SHARED:
+            if type(value) in _IMMUTABLE or attr in _SHARED:
                 saved[attr] = value
             elif isinstance(value, np.ndarray):
                 saved[attr] = self._copy(obj, attr, value, arrays)
