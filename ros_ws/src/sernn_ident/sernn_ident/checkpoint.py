@@ -7,9 +7,10 @@ while the shapes stay), other values by reference (ints, floats, strings,
 ``None`` and tuples are immutable).  Configuration objects (``cfg``) are
 shared, never copied.  :meth:`Checkpoint.restore` puts exactly the saved
 state back (arrays copied out of the buffers, aliasing kept), so that a
-restored network continues bit for bit as the saved one would have; same
-result as :meth:`state_dict` / :meth:`load_state_dict`, at a fraction of the
-cost (``sernn-bench`` measures the step).
+restored network continues bit for bit as the saved one would have: the
+result of ``state_dict`` / ``load_state_dict`` without a deep copy per save.
+After the first save, a save follows the plan of the last walk (flat lists
+of the arrays and values) and only walks again when the structure changed.
 """
 
 import numpy as np
