@@ -1,7 +1,7 @@
 """Options of the identifier: one validated dataclass, loadable from YAML presets.
 
 Every option that the thesis leaves ambiguous is named here, with the thesis
-reading available (ALGORITHM.md sections 1-4). Options marked *extension* are
+reading available (docs/method.md sections 1-4). Options marked *extension* are
 not in the thesis; the thesis presets switch them off.
 
 ``IdentifierConfig.from_dict(d)`` validates and raises ``ValueError`` naming the

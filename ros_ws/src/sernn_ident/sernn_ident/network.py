@@ -371,7 +371,7 @@ class TwoLayerSERNN(_Network):
         self.teaching_signal = np.zeros(N)
 
     def update(self, y, y_nn=None, y_des=None, u=None):
-        """One identification update with y(k) (ALGORITHM.md 'Order of one online step').
+        """One identification update with y(k) (docs/method.md 4, 'Order of one online step').
 
         Parameters
         ----------

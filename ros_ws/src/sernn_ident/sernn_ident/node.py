@@ -20,7 +20,7 @@ averaged forgetting signal, ``vff_signal: averaged``)
 
 Per sample k, :meth:`sernn_ident.guarded_step.GuardedIdentifier.step` (the
 step the in-process loop runs too): ``predict(u(k-1))`` gives yhat(k), then
-``update(y(k))`` trains on it (ALGORITHM.md 4, order of one online step).  A measurement
+``update(y(k))`` trains on it (docs/method.md 4, "Order of one online step").  A measurement
 with the wrong size, a non-finite value or a value beyond the configured
 bound is not given to the estimator: the weights are kept and the sample is
 counted as rejected.  An update that leaves non-finite or exploding weights
