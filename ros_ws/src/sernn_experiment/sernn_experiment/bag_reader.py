@@ -6,6 +6,12 @@ It also reads files that were never closed (a recorder killed with SIGKILL):
 such a file has no summary and ends inside a record; it is read in file order
 up to its last complete record, and :func:`bag_info` reports it as truncated.
 
+What is not a readable bag raises :class:`BagError` naming the file and the
+reason: a missing path, a folder without ``.mcap`` files, bytes that are not
+MCAP, a ``metadata.yaml`` that is not YAML or not rosbag2 metadata, and a
+``metadata.yaml`` naming a file outside the bag folder (an absolute path or
+``..``: a bag never reads outside its folder).
+
 Example
 -------
 >>> for msg in read_messages('out/my_bag'):                   # doctest: +SKIP
@@ -15,13 +21,19 @@ Example
 from collections import namedtuple
 from pathlib import Path
 
-from mcap.exceptions import EndOfFile
+from mcap.exceptions import EndOfFile, InvalidMagic, McapError
 from mcap.records import Channel, Chunk, Footer, Header, Message, Schema, Statistics
 from mcap.stream_reader import breakup_chunk, StreamReader
 from mcap_ros2.decoder import DecoderFactory
 import yaml
 
-__all__ = ['BagMessage', 'bag_files', 'bag_info', 'read_messages', 'read_metadata_yaml']
+__all__ = ['BagError', 'BagMessage', 'bag_files', 'bag_info', 'read_messages',
+           'read_metadata_yaml']
+
+
+class BagError(ValueError):
+    """Not a readable bag; the message names the file and the reason."""
+
 
 BagMessage = namedtuple('BagMessage', [
     'topic', 'type', 'data', 'log_time', 'publish_time', 'sequence', 'message'])
@@ -67,30 +79,85 @@ def bag_files(path):
     Returns
     -------
     list of pathlib.Path
+
+    Raises
+    ------
+    BagError
+        No such path, no ``.mcap`` file, bad metadata, or a listed file
+        outside the bag folder.
     """
     path = Path(path)
     if path.is_file():
         return [path]
     if not path.is_dir():
-        raise FileNotFoundError(f'no bag at {path}')
+        raise BagError(f'{path}: no such file or folder; expected a bag folder or an .mcap '
+                       'file')
     metadata = read_metadata_yaml(path)
     if metadata is not None:
-        files = [path / name for name in metadata.get('relative_file_paths', [])]
+        files = [_inside(path, name, 'metadata.yaml lists')
+                 for name in _listed_files(path, metadata)]
         if files and all(f.is_file() for f in files):
             return files
-    files = sorted(path.glob('*.mcap'))
+    files = sorted(_inside(path, p.name, 'a link in the folder points to')
+                   for p in path.glob('*.mcap') if p.is_file())
     if not files:
-        raise FileNotFoundError(f'no .mcap file in bag directory {path}')
+        raise BagError(f'{path}: no .mcap file in this folder; expected a bag folder '
+                       '(metadata.yaml and <name>_0.mcap) or an .mcap file')
     return files
 
 
+def _listed_files(path, metadata):
+    """``relative_file_paths`` and ``files[].path`` of the metadata (checked to be names)."""
+    listed = metadata.get('relative_file_paths') or []
+    listed = list(listed) + [f.get('path') for f in (metadata.get('files') or [])
+                             if isinstance(f, dict) and f.get('path') is not None]
+    if not all(isinstance(name, str) for name in listed):
+        raise BagError(f'{path / "metadata.yaml"}: relative_file_paths={listed!r} is not '
+                       'allowed; expected file names')
+    names = []
+    for name in listed:
+        if name not in names:
+            names.append(name)
+    return names
+
+
+def _inside(folder, name, how):
+    """``folder / name``, refused unless it stays inside ``folder`` (no absolute, no ``..``)."""
+    candidate = (folder / name).resolve()
+    if Path(name).is_absolute() or folder.resolve() not in candidate.parents:
+        raise BagError(f'{folder}: {how} {name!r}, outside the bag folder; not allowed '
+                       '(a bag is read only from files inside its folder)')
+    return folder / name
+
+
 def read_metadata_yaml(path):
-    """``rosbag2_bagfile_information`` of a bag directory's metadata.yaml, or None."""
+    """``rosbag2_bagfile_information`` of a bag directory's metadata.yaml, or None.
+
+    Raises :class:`BagError` if the file is not YAML or not rosbag2 metadata.
+    """
     path = Path(path)
     metadata_path = path / 'metadata.yaml' if path.is_dir() else path
     if not metadata_path.is_file():
         return None
-    return yaml.safe_load(metadata_path.read_text())['rosbag2_bagfile_information']
+    try:
+        document = yaml.safe_load(metadata_path.read_text())
+    except (yaml.YAMLError, UnicodeDecodeError) as error:
+        mark = getattr(error, 'problem_mark', None)
+        where = f' (line {mark.line + 1}, column {mark.column + 1})' if mark else ''
+        problem = getattr(error, 'problem', None) or ' '.join(str(error).split())
+        raise BagError(f'{metadata_path}: not valid YAML: {problem}{where}') from None
+    info = document.get('rosbag2_bagfile_information') if isinstance(document, dict) else None
+    if not isinstance(info, dict):
+        raise BagError(f'{metadata_path}: not rosbag2 metadata; expected a mapping with key '
+                       'rosbag2_bagfile_information')
+    return info
+
+
+def _not_mcap(path, error):
+    reason = ('it does not start with the MCAP magic bytes' if isinstance(error, InvalidMagic)
+              else ' '.join(str(error).split()) or type(error).__name__)
+    return BagError(f'{path}: not a readable MCAP file ({reason}); expected a rosbag2 MCAP '
+                    'bag')
 
 
 def _iter_records(path, state):
@@ -102,6 +169,8 @@ def _iter_records(path, state):
                 yield record
         except EndOfFile:
             state['truncated'] = True
+        except McapError as error:
+            raise _not_mcap(path, error) from None
 
 
 def read_messages(path, topics=None, decode=True, log_time_order=False):
@@ -134,7 +203,10 @@ def read_messages(path, topics=None, decode=True, log_time_order=False):
                 elif isinstance(record, Channel):
                     channels[record.id] = record
                 elif isinstance(record, Message):
-                    channel = channels[record.channel_id]
+                    channel = channels.get(record.channel_id)
+                    if channel is None:
+                        raise BagError(f'{file_path}: a message on channel {record.channel_id}'
+                                       ', which no channel record defines; not a valid bag')
                     if topics is not None and channel.topic not in topics:
                         continue
                     schema = schemas.get(channel.schema_id)
@@ -198,20 +270,23 @@ def bag_info(path):
                     else:
                         chunk_records = [record]
                     for item in chunk_records:
-                        _info_record(info, item, schemas, channels)
+                        _info_record(info, item, schemas, channels, file_path)
                         if isinstance(item, Statistics):
                             statistics = item
                         elif isinstance(item, Footer):
                             footer = item
             except EndOfFile:
                 state['truncated'] = True
+            except McapError as error:
+                raise _not_mcap(file_path, error) from None
         info['truncated'] = info['truncated'] or state['truncated']
         info['has_summary'] = info['has_summary'] and footer is not None and statistics is not None
         if statistics is not None:
             info['statistics'].append({
                 'message_count': statistics.message_count,
                 'channel_message_counts': {
-                    channels[k].topic: v for k, v in statistics.channel_message_counts.items()},
+                    (channels[k].topic if k in channels else str(k)): v
+                    for k, v in statistics.channel_message_counts.items()},
                 'message_start_time': statistics.message_start_time,
                 'message_end_time': statistics.message_end_time,
                 'chunk_count': statistics.chunk_count,
@@ -225,7 +300,7 @@ def _chunk_records(chunk):
     return breakup_chunk(chunk, validate_crc=True)
 
 
-def _info_record(info, record, schemas, channels):
+def _info_record(info, record, schemas, channels, file_path):
     if isinstance(record, Header):
         info['profile'] = record.profile
         info['library'] = record.library
@@ -244,6 +319,9 @@ def _info_record(info, record, schemas, channels):
             'definition': schema.data.decode() if schema else '',
         })
     elif isinstance(record, Message):
+        if record.channel_id not in channels:
+            raise BagError(f'{file_path}: a message on channel {record.channel_id}, which no '
+                           'channel record defines; not a valid bag')
         info['topics'][channels[record.channel_id].topic]['count'] += 1
         info['message_count'] += 1
         if info['start_time'] is None or record.log_time < info['start_time']:
@@ -254,8 +332,9 @@ def _info_record(info, record, schemas, channels):
 
 def main(argv=None):
     """``bag_reader PATH``: print :func:`bag_info` as YAML."""
-    import argparse
-    parser = argparse.ArgumentParser(description='Summarise a rosbag2 MCAP bag.')
+    from sernn_experiment.cli_errors import CommandParser
+    parser = CommandParser(prog='sernn-experiment info',
+                           description='Summarise a rosbag2 MCAP bag.')
     parser.add_argument('path', help='bag directory or .mcap file')
     args = parser.parse_args(argv)
     info = bag_info(args.path)

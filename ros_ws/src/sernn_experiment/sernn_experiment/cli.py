@@ -1,4 +1,4 @@
-"""``sernn-experiment``: one command for the bag tools (and, later, the experiment runner).
+"""``sernn-experiment``: one command for the bag tools and the experiment runner.
 
 Subcommands::
 
@@ -12,9 +12,19 @@ Subcommands::
     sernn-experiment recover BAG NEW_BAG_DIR        (a killed recorder's bag -> a complete bag)
 
 ROS arguments (``--ros-args ...``) are passed through to the node.
+
+Bad input (a scenario key or value, an option value, a file that is not a
+bag, a folder that is not the command's to replace) gives one line on
+stderr naming the culprit and what is allowed, and exit status 2; any other
+error one line and exit 1. ``--debug`` (anywhere before ``--ros-args``)
+shows the traceback instead.
 """
 
+import shutil
 import sys
+from pathlib import Path
+
+from sernn_experiment.cli_errors import InputError, run_command, split_debug
 
 __all__ = ['main']
 
@@ -24,16 +34,44 @@ _USAGE = __doc__
 def main(argv=None):
     """Dispatch ``sys.argv[1]`` to the subcommand; return its exit status."""
     argv = list(sys.argv if argv is None else argv)
-    if len(argv) < 2 or argv[1] in ('-h', '--help'):
+    rest, debug = split_debug(argv[1:])
+    if not rest or rest[0] in ('-h', '--help'):
         print(_USAGE)
-        return 0 if len(argv) >= 2 else 2
-    command, rest = argv[1], argv[2:]
+        return 0 if rest else 2
+    command, rest = rest[0], rest[1:]
+    return run_command(f'sernn-experiment {command}',
+                       lambda args: _dispatch(command, args), rest, debug=debug)
+
+
+def recover_command(args):
+    """``recover BAG NEW_BAG_DIR``: never into an existing path; no partial bag left."""
+    if len(args) != 2:
+        raise InputError('expected BAG NEW_BAG_DIR (usage: sernn-experiment recover BAG '
+                         'NEW_BAG_DIR)')
+    source, output = args
+    if Path(output).exists() or Path(output).is_symlink():
+        raise InputError(f'{output} exists; expected a new folder (recover never writes '
+                         'into an existing path)')
+    from sernn_experiment.bag_reader import bag_files
+    bag_files(source)                       # a missing or empty bag: refused before writing
+    from sernn_experiment.bag_writer import recover
+    try:
+        metadata = recover(source, output)
+    except BaseException:
+        if Path(output).is_dir():           # made by this call (it did not exist)
+            shutil.rmtree(output)
+        raise
+    print(f"sernn-experiment: recovered {metadata['message_count']} messages into {output}")
+    return 0
+
+
+def _dispatch(command, rest):
     if command == 'record':
-        from sernn_experiment.recorder_node import main as record
-        return record(['sernn-experiment record', *rest])
+        from sernn_experiment.recorder_node import record_command
+        return record_command(['sernn-experiment record', *rest])
     if command == 'replay':
-        from sernn_experiment.replay import main as replay
-        return replay(['sernn-experiment replay', *rest])
+        from sernn_experiment.replay import play_command
+        return play_command(['sernn-experiment replay', *rest])
     if command == 'run':
         from sernn_experiment.runner import main as run
         return run(rest)
@@ -47,15 +85,9 @@ def main(argv=None):
         from sernn_experiment.bag_reader import main as info
         return info(rest)
     if command == 'recover':
-        if len(rest) != 2:
-            print('usage: sernn-experiment recover BAG NEW_BAG_DIR', file=sys.stderr)
-            return 2
-        from sernn_experiment.bag_writer import recover
-        metadata = recover(*rest)
-        print(f"sernn-experiment: recovered {metadata['message_count']} messages into {rest[1]}")
-        return 0
-    print(f'sernn-experiment: unknown command {command!r}\n{_USAGE}', file=sys.stderr)
-    return 2
+        return recover_command(rest)
+    raise InputError(f'unknown command {command!r}; expected one of record, replay, info, '
+                     'run, report, sweep, recover')
 
 
 if __name__ == '__main__':

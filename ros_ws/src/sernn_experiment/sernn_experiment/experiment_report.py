@@ -7,7 +7,12 @@
 :func:`write_plots` and :func:`write_report` make the PNGs and the Markdown.
 The scenario (for the torque limits and the payload time) is read from the
 bag directory's ``metadata.yaml`` (``custom_data.sernn_scenario``), where the
-runner puts it.
+runner puts it. A bag without it (recorded by hand, recovered, or truncated
+before metadata.yaml was written) is reported with the default torque
+limits and no payload event, and ``report.md`` says so; a truncated bag is
+read up to its last complete record (``summary['bag']['truncated']``).
+``summary.json`` is strict JSON (:mod:`sernn_ident.strict_json`: ``null``
+for a missing or non-finite number).
 """
 
 import json
@@ -16,8 +21,9 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from sernn_experiment.bag_reader import read_messages, read_metadata_yaml
+from sernn_experiment.bag_reader import bag_info, read_messages, read_metadata_yaml
 from sernn_experiment.metrics import compute_metrics
+from sernn_ident import strict_json
 
 SCENARIO_KEY = 'sernn_scenario'
 
@@ -43,7 +49,8 @@ def load_run(bag):
         by_topic.setdefault(record.topic, []).append(record.message)
     truth = by_topic.get('/puma/ground_truth', [])
     if not truth:
-        raise ValueError(f'{bag}: no /puma/ground_truth messages: not an experiment bag')
+        raise ValueError(f'{bag}: no /puma/ground_truth message; expected an experiment bag '
+                         '(as sernn-experiment run records it)')
     stamps = np.array([_stamp_ns(m) for m in truth])
     order = np.argsort(stamps, kind='stable')
     stamps = stamps[order]
@@ -92,17 +99,29 @@ def load_run(bag):
 
 
 def scenario_of(bag):
-    """The scenario mapping the runner stored with the bag, or None."""
-    try:
-        metadata = read_metadata_yaml(bag)
-    except (OSError, ValueError):
+    """The scenario mapping the runner stored with the bag, or None (none stored).
+
+    Raises ``ValueError`` (a :class:`~sernn_experiment.bag_reader.BagError`)
+    if ``metadata.yaml`` is unreadable or its stored scenario is not a mapping.
+    """
+    bag = Path(bag)
+    if not bag.is_dir():
         return None
+    metadata = read_metadata_yaml(bag)
     if not metadata:
         return None
-    info = metadata.get('rosbag2_bagfile_information', metadata)
-    custom = info.get('custom_data') or {}
-    text = custom.get(SCENARIO_KEY)
-    return yaml.safe_load(text) if text else None
+    custom = metadata.get('custom_data') or {}
+    text = custom.get(SCENARIO_KEY) if isinstance(custom, dict) else None
+    if not text:
+        return None
+    try:
+        scenario = yaml.safe_load(text)
+    except yaml.YAMLError:
+        scenario = None
+    if not isinstance(scenario, dict):
+        raise ValueError(f'{bag / "metadata.yaml"}: custom_data.{SCENARIO_KEY} is not a YAML '
+                         'mapping; expected the scenario the runner stored')
+    return scenario
 
 
 def _rms_per_joint(x):
@@ -220,13 +239,24 @@ def write_report(summary, plots, directory):
     """``report.md``: the headline numbers and the plots."""
     directory = Path(directory)
     m = summary['metrics']
-    lines = [f"# Experiment `{summary['scenario']['name']}` (seed {summary['scenario']['seed']})",
-             '', summary['scenario'].get('description', ''), '',
-             f"Duration {summary['scenario']['duration']} s sim time, "
-             f"{m['samples']} samples of {m['sample_time']} s. "
-             f"Diverged: **{m['diverged']}**. Torque saturation fraction: "
-             f"{m['saturation_fraction']:.3f}.", '',
-             '| after 0.5 s, RMS | all joints | per joint |', '|---|---|---|']
+    scenario = summary['scenario']
+    seed = 'n/a' if scenario.get('seed') is None else scenario['seed']
+    duration = 'n/a' if scenario.get('duration') is None else scenario['duration']
+    lines = [f"# Experiment `{scenario['name']}` (seed {seed})", '']
+    if scenario.get('description'):
+        lines += [str(scenario['description']), '']
+    bag = summary.get('bag', {})
+    if not bag.get('scenario_stored', True):
+        lines += ['No scenario is stored with the bag (custom_data of metadata.yaml): '
+                  'default torque limits, no payload event.', '']
+    if bag.get('truncated'):
+        lines += ['The bag is truncated (never closed): read up to its last complete '
+                  'record.', '']
+    lines += [f"Duration {duration} s sim time, "
+              f"{m['samples']} samples of {m['sample_time']} s. "
+              f"Diverged: **{m['diverged']}**. Torque saturation fraction: "
+              f"{m['saturation_fraction']:.3f}.", '',
+              '| after 0.5 s, RMS | all joints | per joint |', '|---|---|---|']
     for key, label in (('rms_true_position', 'true position error [rad]'),
                        ('rms_estimated_position', 'integrated position error [rad]'),
                        ('rms_true_velocity', 'true velocity error [rad/s]'),
@@ -249,10 +279,18 @@ def write_report(summary, plots, directory):
 def report_from_bag(bag, directory=None, published=None):
     """Recompute metrics, plots and report of a recorded experiment; return the summary."""
     bag = Path(bag)
-    directory = Path(directory) if directory else (bag.parent if bag.is_dir() else bag.parent)
-    scenario = scenario_of(bag) or {}
+    directory = Path(directory) if directory else bag.parent
+    stored = scenario_of(bag)
+    scenario = stored or {}
+    info = bag_info(bag)
     log = load_run(bag)
-    sim = scenario.get('sim', {})
+    complete = int(np.count_nonzero(~np.any(np.isnan(log['u']), axis=1)
+                                    & ~np.any(np.isnan(log['Y']), axis=1)))
+    if complete < 2:
+        raise ValueError(
+            f'{bag}: {complete} samples have a state estimate and a command '
+            '(/loq_controller/state_estimate) at a /puma/ground_truth stamp; expected at least 2')
+    sim = scenario.get('sim') or {}
     torque_limit = sim.get('effort_limit') or [97.6, 186.4, 89.4]
     pickup = sim.get('payload_pickup_time', 3.0) if sim.get('payload_mass', 0.0) > 0 else None
     metrics = summarize(log, torque_limit, pickup_time=pickup)
@@ -263,6 +301,9 @@ def report_from_bag(bag, directory=None, published=None):
                                                          'description')},
                'metrics': metrics, 'messages': messages}
     summary['scenario']['name'] = summary['scenario']['name'] or bag.stem
+    summary['bag'] = {'path': str(bag), 'truncated': bool(info['truncated']),
+                      'has_summary': bool(info['has_summary']),
+                      'scenario_stored': stored is not None}
     plots = write_plots(log, directory / 'plots', title=summary['scenario']['name'])
     write_report(summary, plots, directory)
     return summary
@@ -270,22 +311,29 @@ def report_from_bag(bag, directory=None, published=None):
 
 def main(argv=None):
     """``sernn-experiment report BAG [--out DIR]``."""
-    import argparse
-    parser = argparse.ArgumentParser(prog='sernn-experiment report',
-                                     description='Metrics, plots and report.md from a bag.')
+    from sernn_experiment.cli_errors import CommandParser
+    parser = CommandParser(prog='sernn-experiment report',
+                           description='Metrics, plots and report.md from a bag.')
     parser.add_argument('bag')
     parser.add_argument('--out', help='folder for summary.json, plots/, report.md '
                         "(default: the bag's parent folder)")
     args = parser.parse_args(argv)
     out = Path(args.out) if args.out else Path(args.bag).resolve().parent
-    out.mkdir(parents=True, exist_ok=True)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f'--out {out}: not a folder; expected a folder for summary.json, '
+                         'plots/ and report.md')
     previous = out / 'summary.json'
     published = {}
-    if previous.exists():   # keep the runner's publication counts and scenario
-        old = json.loads(previous.read_text())
-        published = {t: row['published'] for t, row in old.get('messages', {}).items()
-                     if 'published' in row}
+    if previous.is_file():   # keep the runner's publication counts
+        try:
+            old = json.loads(previous.read_text())
+        except (ValueError, UnicodeDecodeError) as error:
+            raise ValueError(f'{previous}: not valid JSON ({error}); move it away to report '
+                             'into this folder') from None
+        messages = old.get('messages', {}) if isinstance(old, dict) else {}
+        published = {t: row['published'] for t, row in messages.items()
+                     if isinstance(row, dict) and isinstance(row.get('published'), int)}
     summary = report_from_bag(args.bag, out, published=published)
-    (out / 'summary.json').write_text(json.dumps(summary, indent=1))
+    strict_json.write(out / 'summary.json', summary)
     print(f'report: {out / "report.md"}\nsummary: {out / "summary.json"}')
     return 0

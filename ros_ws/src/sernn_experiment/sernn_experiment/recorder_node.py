@@ -33,10 +33,10 @@ In a Python process, :class:`RecorderThread` runs the same node in a
 background executor (``start()``, ``wait_until_subscribed()``, ``stop()``).
 """
 
-import argparse
 import functools
 import json
 import os
+from pathlib import Path
 import signal
 import sys
 import threading
@@ -350,9 +350,9 @@ def recorder_command(output, topics, types=None, chunk_size=None, compression=No
     return command + [str(t) for t in topics]
 
 
-def _parse_args(argv):
-    parser = argparse.ArgumentParser(
-        prog='sernn_recorder', description='Record ROS 2 topics into a rosbag2 MCAP bag.')
+def _parse_args(argv, prog='sernn_recorder'):
+    from sernn_experiment.cli_errors import CommandParser
+    parser = CommandParser(prog=prog, description='Record ROS 2 topics into a rosbag2 MCAP bag.')
     parser.add_argument('topics', nargs='+', help='topics to record')
     parser.add_argument('-o', '--output', required=True,
                         help='bag directory to create (must not exist or be empty)')
@@ -375,10 +375,10 @@ def _parse_args(argv):
     return args
 
 
-def main(args=None):
-    """Entry point of ``sernn_recorder`` (see the module docstring)."""
-    argv = sys.argv if args is None else args
-    options = _parse_args(rclpy.utilities.remove_ros_args(argv)[1:])
+def record_command(argv):
+    """``sernn_recorder`` with ``argv`` (``argv[0]``: the program); bad input raises."""
+    options = _parse_args(rclpy.utilities.remove_ros_args(argv)[1:],
+                          prog=Path(argv[0]).name if argv else 'sernn_recorder')
     # Own signal handling: SIGINT/SIGTERM stop the loop, then the bag is drained and closed.
     rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     stop = threading.Event()
@@ -407,6 +407,13 @@ def main(args=None):
             node.destroy_node()
         rclpy.try_shutdown()
     return 0
+
+
+def main(args=None):
+    """Entry point of ``sernn_recorder`` (see the module docstring); bad input: exit 2."""
+    from sernn_experiment.cli_errors import run_command, split_debug
+    argv, debug = split_debug(sys.argv if args is None else args)
+    return run_command('sernn_recorder', record_command, argv, debug=debug)
 
 
 if __name__ == '__main__':

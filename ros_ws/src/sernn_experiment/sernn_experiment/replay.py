@@ -28,7 +28,7 @@ Command line::
         [--wait-for-subscribers SECONDS] [--ros-args ...]
 """
 
-import argparse
+from pathlib import Path
 import sys
 import time
 
@@ -41,7 +41,8 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.time import Time
 import yaml
 
-from sernn_experiment.bag_reader import bag_info, read_messages
+from sernn_experiment.bag_reader import bag_files, bag_info, read_messages
+from sernn_experiment.cli_errors import CommandParser, positive_float, run_command, split_debug
 from sernn_experiment.recorder_node import import_message_type
 
 __all__ = ['BagPlayer', 'main']
@@ -100,7 +101,8 @@ class BagPlayer(Node):
         wanted = set(info['topics']) if topics is None else set(topics)
         missing = wanted - set(info['topics'])
         if missing:
-            raise ValueError(f'topics not in the bag: {sorted(missing)}')
+            raise ValueError(f'--topics {sorted(missing)}: not in the bag {path}; expected '
+                             f"some of {', '.join(sorted(info['topics']))}")
         self._synthesize_clock = clock == 'log_time' or (
             clock == 'auto' and CLOCK_TOPIC not in info['topics'])
         if self._synthesize_clock or clock == 'none':
@@ -181,12 +183,11 @@ class BagPlayer(Node):
         return dict(self.published)
 
 
-def _parse_args(argv):
-    parser = argparse.ArgumentParser(prog='sernn_replay',
-                                     description='Publish a bag back onto its topics.')
+def _parse_args(argv, prog='sernn_replay'):
+    parser = CommandParser(prog=prog, description='Publish a bag back onto its topics.')
     parser.add_argument('bag', help='bag directory or .mcap file')
     timing = parser.add_mutually_exclusive_group()
-    timing.add_argument('--rate', type=float, default=1.0,
+    timing.add_argument('--rate', type=positive_float, default=1.0,
                         help='speed factor for recorded timing (default %(default)s)')
     timing.add_argument('--lockstep', action='store_true',
                         help='ignore timing: as fast as DDS flow control lets the '
@@ -199,10 +200,11 @@ def _parse_args(argv):
     return parser.parse_args(argv)
 
 
-def main(args=None):
-    """Entry point of ``sernn_replay`` (see the module docstring)."""
-    argv = sys.argv if args is None else args
-    options = _parse_args(rclpy.utilities.remove_ros_args(argv)[1:])
+def play_command(argv):
+    """``sernn_replay`` with ``argv`` (``argv[0]``: the program); bad input raises."""
+    options = _parse_args(rclpy.utilities.remove_ros_args(argv)[1:],
+                          prog=Path(argv[0]).name if argv else 'sernn_replay')
+    bag_files(options.bag)            # no bag there: refused before rclpy starts
     rclpy.init(args=argv)
     node = None
     status = 0
@@ -225,6 +227,12 @@ def main(args=None):
             node.destroy_node()
         rclpy.try_shutdown()
     return status
+
+
+def main(args=None):
+    """Entry point of ``sernn_replay`` (see the module docstring); bad input: exit 2."""
+    argv, debug = split_debug(sys.argv if args is None else args)
+    return run_command('sernn_replay', play_command, argv, debug=debug)
 
 
 if __name__ == '__main__':

@@ -12,7 +12,14 @@ that it takes every message), then writes the experiment folder::
     DIR/statistics/     each node's publication counts
     DIR/plots/*.png     tracking, errors, torques, forgetting, covariance
     DIR/summary.json    scenario, seed, versions, metrics, messages per topic
+                        (strict JSON: null for a missing or non-finite number)
     DIR/report.md       the headline numbers and the plots
+    DIR/.sernn-experiment-run   the marker: this folder was made by the runner
+
+``--force`` replaces an existing folder only if it holds that marker (a
+folder the runner made); any other non-empty folder, a file or a link is
+refused. The default folder ``results/<name>_seed<seed>`` stays inside
+``results/``: a scenario name must be a plain name (no ``/``, no ``..``).
 """
 
 import json
@@ -27,9 +34,17 @@ from pathlib import Path
 
 import yaml
 
+from sernn_experiment.cli_errors import CommandParser, InputError, non_negative_int, \
+    positive_float
 from sernn_experiment.experiment_report import SCENARIO_KEY, report_from_bag
 from sernn_experiment.node_params import EXPERIMENT_TOPICS, write_node_params
-from sernn_experiment.scenario import load_scenario
+from sernn_experiment.scenario import check_name, load_scenario
+from sernn_ident import strict_json
+
+#: The file that marks a folder as made by the runner (``--force`` replaces only those).
+RUN_MARKER = '.sernn-experiment-run'
+#: Parent of the default experiment folders.
+RESULTS_ROOT = Path('results')
 
 
 #: Topics whose publishers are transient-local (the recorder must discover them).
@@ -177,14 +192,35 @@ def versions():
 
 
 def _prepare(out, force):
+    """Create the experiment folder ``out`` with its marker; replace only a runner's folder."""
     out = Path(out)
+    if out.is_symlink() or (out.exists() and not out.is_dir()):
+        raise InputError(f'--out {out}: exists and is not a folder; expected a new or empty '
+                         'folder, or with --force one that sernn-experiment run made')
     if out.exists() and any(out.iterdir()):
         if not force:
-            raise ExperimentError(f'{out} exists and is not empty; use --force to replace it')
+            raise InputError(f'--out {out}: exists and is not empty; use --force to replace '
+                             'it (only a folder that sernn-experiment run made)')
+        if not (out / RUN_MARKER).is_file():
+            raise InputError(f'--out {out}: not made by sernn-experiment run (no {RUN_MARKER} '
+                             'in it); --force replaces only such folders: choose another '
+                             '--out or empty it yourself')
         shutil.rmtree(out)
-    out.mkdir(parents=True)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / RUN_MARKER).write_text('made by sernn-experiment run; run --force may replace '
+                                  'this folder\n')
     for sub in ('params', 'logs', 'statistics'):
         (out / sub).mkdir()
+    return out
+
+
+def default_out(scenario, root=RESULTS_ROOT):
+    """``root/<name>_seed<seed>``; refused if the name would leave ``root``."""
+    check_name(scenario.name)
+    out = Path(root) / f'{scenario.name}_seed{scenario.seed}'
+    if Path(root).resolve() not in out.resolve().parents:
+        raise InputError(f'scenario name={scenario.name!r} is not allowed; the folder {out} '
+                         f'would leave {root}')
     return out
 
 
@@ -272,26 +308,27 @@ def run_experiment(scenario, out, force=False, stream=sys.stdout):
     summary = report_from_bag(out / 'bag', out, published=published)
     summary['scenario'] = dict(scenario.to_dict(), **summary['scenario'])
     summary['versions'] = versions()
-    (out / 'summary.json').write_text(json.dumps(summary, indent=1))
+    strict_json.write(out / 'summary.json', summary)
     return summary
 
 
 def main(argv=None):
     """``sernn-experiment run SCENARIO [--out DIR] [--seed N] [--duration S] [--force]``."""
-    import argparse
-    parser = argparse.ArgumentParser(
+    parser = CommandParser(
         prog='sernn-experiment run',
         description='Run a closed-loop scenario over DDS with the three nodes, recorded.')
     parser.add_argument('scenario', help='scenario name (config/scenarios) or YAML path')
     parser.add_argument('--out', help='experiment folder (default results/<name>_seed<seed>)')
-    parser.add_argument('--seed', type=int, help="override the scenario's seed")
-    parser.add_argument('--duration', type=float, help="override the scenario's duration [s]")
-    parser.add_argument('--force', action='store_true', help='replace an existing folder')
+    parser.add_argument('--seed', type=non_negative_int, help="override the scenario's seed")
+    parser.add_argument('--duration', type=positive_float,
+                        help="override the scenario's duration [s]")
+    parser.add_argument('--force', action='store_true',
+                        help='replace an existing folder that sernn-experiment run made')
     args = parser.parse_args(argv)
     scenario = load_scenario(args.scenario)
     if args.seed is not None or args.duration is not None:
         scenario = scenario.with_changes(seed=args.seed, duration=args.duration)
-    out = Path(args.out or f'results/{scenario.name}_seed{scenario.seed}')
+    out = Path(args.out) if args.out else default_out(scenario)
     try:
         summary = run_experiment(scenario, out, force=args.force)
     except ExperimentError as error:

@@ -31,11 +31,18 @@ Consistency the loader enforces, so that no number is given twice: the
 controller's ``Ts``, ``q0`` (the known rest position), ``torque_limit``
 (equal torque limits for every controller) and ``activation_a/b`` come from
 the simulator and identifier sections; ``dither_seed`` from ``seed``.
+
+A scenario file's ``name`` (default: the file's stem) must be a plain name
+(letters, digits, ``_ - .``; not starting with ``.``), since it names the
+experiment's folder. :func:`load_scenario` raises ``ValueError`` whose
+message starts with the file and names key, value and what is allowed.
 """
 
 import copy
 from dataclasses import dataclass, field
+import math
 from pathlib import Path
+import re
 
 import yaml
 
@@ -43,6 +50,54 @@ _SECTIONS = ('name', 'description', 'duration', 'seed', 'sim', 'identifier', 'co
              'reference')
 _IDENT_KEYS = ('preset', 'initial_weights', 'initial_weights_scale', 'overrides', 'y_des',
                'weight_limit', 'covariance_trace_limit')
+_IDENT_POSITIVE = ('initial_weights_scale', 'weight_limit', 'covariance_trace_limit')
+_PLAIN_NAME = re.compile(r'[A-Za-z0-9_-][A-Za-z0-9_.-]*')
+
+
+def check_name(name):
+    """Refuse a scenario name that is not a plain file name (it names the output folder)."""
+    if not isinstance(name, str) or not _PLAIN_NAME.fullmatch(name):
+        raise ValueError(f'name={name!r} is not allowed; expected a plain name of letters, '
+                         "digits, '_', '-', '.' (not starting with '.'; it names the "
+                         'experiment folder)')
+    return name
+
+
+def _mapping(d, key):
+    """Section ``key`` of ``d`` as a dict (absent or null: empty); refuse anything else."""
+    value = d.get(key)
+    if value is None:
+        return {}
+    if not isinstance(value, dict):
+        raise ValueError(f'{key}={value!r} is not allowed; expected a mapping')
+    return dict(value)
+
+
+def _in_section(section, build, values):
+    """``build(values)``; a ``ValueError`` gets the section's name in front."""
+    try:
+        return build(values)
+    except ValueError as error:
+        text = str(error)
+        raise ValueError(text if text.startswith(section) else f'{section}: {text}') from None
+
+
+def _reference_error(spec, error):
+    """The message of a reference error, with the joint entry it comes from."""
+    from loq_controller.references import JointProfile
+    text = str(error)
+    joints = spec.get('joints') if isinstance(spec, dict) else None
+    for i, joint in enumerate(joints if isinstance(joints, list) else []):
+        try:
+            JointProfile(joint)
+        except (TypeError, ValueError):
+            return f'reference.joints[{i}]: {text}'
+    return text if text.startswith('reference') else f'reference: {text}'
+
+
+def _is_positive_number(value):
+    return (not isinstance(value, bool) and isinstance(value, (int, float))
+            and math.isfinite(value) and value > 0)
 
 
 def scenarios_dir():
@@ -126,7 +181,6 @@ class Scenario:
         """Validate a scenario mapping; ``ValueError`` naming key, value, allowed."""
         from loq_controller.controller import ControllerConfig
         from puma_sim.config import SimulatorConfig
-        from sernn_ident.config import load_preset
 
         if not isinstance(d, dict):
             raise ValueError(f'scenario={d!r} is not allowed; expected a mapping')
@@ -145,11 +199,13 @@ class Scenario:
         if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
             raise ValueError(f'seed={seed!r} is not allowed; expected an integer >= 0')
 
-        sim = dict(d.get('sim') or {})
+        if not isinstance(d.get('description', ''), str):
+            raise ValueError(f"description={d['description']!r} is not allowed; expected text")
+        sim = _mapping(d, 'sim')
         sim['noise_seed'] = seed
-        sim_cfg = SimulatorConfig.from_dict(sim)
+        sim_cfg = _in_section('sim', SimulatorConfig.from_dict, sim)
 
-        ident = dict(d.get('identifier') or {})
+        ident = _mapping(d, 'identifier')
         bad = sorted(set(ident) - set(_IDENT_KEYS))
         if bad:
             raise ValueError(f'identifier keys {bad} are not allowed; expected a subset of '
@@ -161,6 +217,13 @@ class Scenario:
         ident.setdefault('covariance_trace_limit', 1e12)
         ident.setdefault('overrides', {'network': 'single_layer'})
         ident.setdefault('y_des', 'reference')
+        for key in _IDENT_POSITIVE:
+            if not _is_positive_number(ident[key]):
+                raise ValueError(f'identifier.{key}={ident[key]!r} is not allowed; expected a '
+                                 'number > 0')
+        if not isinstance(ident['overrides'], dict):
+            raise ValueError(f"identifier.overrides={ident['overrides']!r} is not allowed; "
+                             'expected a mapping of identifier options')
         from sernn_ident.weights import INITIAL_WEIGHTS
         if ident['initial_weights'] not in INITIAL_WEIGHTS:
             raise ValueError(f"identifier.initial_weights={ident['initial_weights']!r} is not "
@@ -168,12 +231,12 @@ class Scenario:
         if ident['y_des'] not in ('reference', 'none'):
             raise ValueError(f"identifier.y_des={ident['y_des']!r} is not allowed; expected "
                              'reference or none')
-        ident_cfg = load_preset(ident['preset']).replace(**ident['overrides'])
+        ident_cfg = _identifier_config(ident)
         if ident_cfg.network != 'single_layer':
             raise ValueError(f'identifier network={ident_cfg.network!r} is not allowed; the '
                              'LOQ law needs single_layer (eq. 7.2)')
 
-        ctrl = dict(d.get('controller') or {})
+        ctrl = _mapping(d, 'controller')
         for key in ('Ts', 'q0', 'torque_limit', 'activation_a', 'activation_b', 'dither_seed'):
             if key in ctrl:
                 raise ValueError(f'controller.{key}={ctrl[key]!r} is not allowed: it is '
@@ -182,29 +245,66 @@ class Scenario:
                     torque_limit=sim_cfg.effort_limit.tolist(),
                     activation_a=ident_cfg.activation_a, activation_b=ident_cfg.activation_b,
                     dither_seed=seed, n_joints=sim_cfg.n)
-        ctrl_cfg = ControllerConfig.from_dict(ctrl)      # validate now
+        ctrl_cfg = _in_section('controller', ControllerConfig.from_dict, ctrl)   # validate
         if ctrl_cfg.position_source == 'measured' and not sim_cfg.publish_position:
             raise ValueError("controller.position_source='measured' is not allowed without "
                              'sim.publish_position: true (the encoder option of the sim)')
 
         from loq_controller.references import Reference
-        Reference.from_dict(d['reference'], sim_cfg.initial_position)  # validate now
+        try:
+            Reference.from_dict(d['reference'], sim_cfg.initial_position)  # validate now
+        except (TypeError, ValueError) as error:
+            raise ValueError(_reference_error(d['reference'], error)) from None
         return cls(name=str(d.get('name', Path(source).stem or 'scenario')),
                    duration=float(duration), seed=seed, sim=sim, identifier=ident,
                    controller=ctrl, reference=copy.deepcopy(d['reference']),
                    description=str(d.get('description', '')), source=str(source))
 
 
+def _identifier_config(ident):
+    """The preset with the overrides applied; a missing preset named with the choices."""
+    from sernn_ident.config import load_preset, presets_dir
+    preset = ident['preset']
+    path = Path(str(preset))
+    if not (isinstance(preset, str) and ((path.suffix in ('.yaml', '.yml') and path.is_file())
+                                         or (presets_dir() / f'{preset}.yaml').is_file())):
+        names = sorted(p.stem for p in presets_dir().glob('*.yaml'))
+        raise ValueError(f"identifier.preset={preset!r} is not allowed; expected one of "
+                         f"{', '.join(names)} or a preset YAML file")
+    return load_preset(preset).replace(**ident['overrides'])
+
+
 def load_scenario(name_or_path):
-    """Load ``config/scenarios/<name>.yaml`` or a file path; returns :class:`Scenario`."""
+    """Load ``config/scenarios/<name>.yaml`` or a file path; returns :class:`Scenario`.
+
+    Raises
+    ------
+    FileNotFoundError
+        No such scenario (the message names the choices).
+    ValueError
+        Not YAML, or not a valid scenario: ``"<file>: <key>=<value> is not
+        allowed; expected ..."``.
+    """
     p = Path(name_or_path)
-    if not (p.suffix in ('.yaml', '.yml') and p.exists()):
+    if not (p.suffix in ('.yaml', '.yml') and p.is_file()):
         p = scenarios_dir() / f'{name_or_path}.yaml'
-    if not p.exists():
-        raise FileNotFoundError(f'scenario {name_or_path!r} not found (looked for {p})')
-    with open(p) as fh:
-        d = yaml.safe_load(fh)
-    return Scenario.from_dict(d, source=str(p))
+    if not p.is_file():
+        raise FileNotFoundError(f'scenario {str(name_or_path)!r} not found (no file {p}); '
+                                f"expected a YAML file or one of {', '.join(list_scenarios())}")
+    try:
+        with open(p) as fh:
+            d = yaml.safe_load(fh)
+    except (yaml.YAMLError, UnicodeDecodeError) as error:
+        mark = getattr(error, 'problem_mark', None)
+        where = f' (line {mark.line + 1}, column {mark.column + 1})' if mark else ''
+        problem = getattr(error, 'problem', None) or ' '.join(str(error).split())
+        raise ValueError(f'{p}: not valid YAML: {problem}{where}') from None
+    try:
+        scenario = Scenario.from_dict(d, source=str(p))
+        check_name(d.get('name', p.stem))     # a file's name names the output folder
+        return scenario
+    except ValueError as error:
+        raise ValueError(f'{p}: {error}') from None
 
 
 def list_scenarios():
