@@ -248,6 +248,8 @@ CASES = [
     ('recover: one argument', ['recover', 'ROOT/truncated'], 2, ['BAG NEW_BAG_DIR']),
     ('record into a non-empty folder', ['record', '-o', 'ROOT/existing', '/joint_states'], 2,
      ['existing', 'not empty']),
+    ('record without topics', ['record', '-o', 'ROOT/out'], 2, ['required', 'topics']),
+    ('report without a bag', ['report'], 2, ['required', 'bag']),
     ('unknown command', ['frobnicate'], 2, ["'frobnicate'", 'report']),
 ]
 
@@ -309,6 +311,7 @@ def test_truncated_and_recovered_bags_are_read_and_reported(root, env):
     assert summary['bag']['truncated'] is True
     assert summary['bag']['scenario_stored'] is False
     assert summary['metrics']['samples'] == expected
+    assert summary['metrics']['payload_compensation_time'] is None    # NaN: no payload event
     assert 'truncated' in (root / 'rep_cut' / 'report.md').read_text()
 
     code, _, err = run_cli(root, ['recover', 'ROOT/truncated', 'ROOT/recovered'], env)
