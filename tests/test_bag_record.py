@@ -255,12 +255,15 @@ def test_recorder_thread_in_process(test_node, ros_domain, tmp_path):
     assert [int(m.message.data[0]) for m in read_messages(tmp_path / 'inproc')] == list(range(200))
 
 
-@pytest.mark.parametrize('argv', [
-    ['-o'], ['/x'], ['-o', 'bag', '--type', 'nonsense', '/x']],
+@pytest.mark.parametrize('argv, culprit', [
+    (['-o'], '-o/--output: expected one argument'), (['/x'], 'required: -o/--output'),
+    (['-o', 'bag', '--type', 'nonsense', '/x'], "--type 'nonsense'")],
     ids=['no_topic', 'no_output', 'bad_type'])
-def test_recorder_cli_rejects_bad_arguments(argv):
+def test_recorder_cli_rejects_bad_arguments(argv, culprit):
+    """A one-line InputError naming the argument (the CLI prints it, exit 2)."""
+    from sernn_experiment.cli_errors import InputError
     from sernn_experiment.recorder_node import _parse_args
-    with pytest.raises(SystemExit):
+    with pytest.raises(InputError, match=culprit):
         _parse_args(argv)
 
 

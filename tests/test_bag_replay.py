@@ -117,9 +117,12 @@ def test_timed_replay_keeps_the_recorded_spacing_scaled_by_rate(launch, test_nod
 
 
 def test_player_rejects_bad_options(tmp_path):
+    from sernn_experiment.cli_errors import InputError
     from sernn_experiment.replay import _parse_args
-    with pytest.raises(SystemExit):
+    with pytest.raises(InputError, match='--lockstep: not allowed with argument --rate'):
         _parse_args(['bag', '--rate', '2', '--lockstep'])
+    with pytest.raises(InputError, match="--rate: '0' is not allowed"):
+        _parse_args(['bag', '--rate', '0'])
 
 
 def test_replay_into_the_recorder_reproduces_the_bag(launch, tmp_path):
