@@ -104,6 +104,10 @@ def root(tmp_path_factory):
     (root / 'existing').mkdir()
     (root / 'existing' / 'keep.txt').write_text('keep\n')
     (root / 'a_file').write_text('a file, not a folder\n')
+    (root / 'user_summary').mkdir()                          # not ours: never overwritten
+    (root / 'user_summary' / 'summary.json').write_text('{"my": "results"}\n')
+    (root / 'user_report').mkdir()
+    (root / 'user_report' / 'report.md').write_text('# my report\n')
     scenarios = {
         'bad_duration': scenario_text(duration='fast'),
         'bad_section': scenario_text(sim=5),
@@ -230,6 +234,11 @@ CASES = [
      ['absolute', 'outside the bag folder']),
     ('report: --out a file', ['report', 'ROOT/good', '--out', 'ROOT/a_file'], 2,
      ['a_file', 'not a folder']),
+    ('report over a summary.json not ours',
+     ['report', 'ROOT/good', '--out', 'ROOT/user_summary'], 2,
+     ['user_summary/summary.json', 'not a summary of sernn-experiment', 'not overwritten']),
+    ('report over a report.md not ours', ['report', 'ROOT/good', '--out', 'ROOT/user_report'],
+     2, ['user_report', 'report.md', 'not overwritten']),
     ('replay --rate 0', ['replay', 'ROOT/good', '--rate', '0'], 2,
      ['--rate', "'0'", 'number > 0']),
     ('replay: random bytes', ['replay', 'ROOT/random.mcap'], 2,
@@ -313,6 +322,8 @@ def test_truncated_and_recovered_bags_are_read_and_reported(root, env):
     assert summary['metrics']['samples'] == expected
     assert summary['metrics']['payload_compensation_time'] is None    # NaN: no payload event
     assert 'truncated' in (root / 'rep_cut' / 'report.md').read_text()
+    code, _, err = run_cli(root, ['report', 'ROOT/truncated', '--out', 'ROOT/rep_cut'], env)
+    assert code == 0, err                                  # over its own summary: allowed
 
     code, _, err = run_cli(root, ['recover', 'ROOT/truncated', 'ROOT/recovered'], env)
     assert code == 0, err

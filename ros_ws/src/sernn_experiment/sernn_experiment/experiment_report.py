@@ -309,6 +309,33 @@ def report_from_bag(bag, directory=None, published=None):
     return summary
 
 
+def _previous_publication_counts(out):
+    """The runner's counts from ``out/summary.json``; refuse files that are not ours.
+
+    ``report`` overwrites ``summary.json`` and ``report.md`` only where
+    ``summary.json`` is one of this package's summaries (``metrics`` and
+    ``messages``), or where neither file exists.
+    """
+    previous, markdown = out / 'summary.json', out / 'report.md'
+    if not previous.exists():
+        if markdown.exists():
+            raise ValueError(f'--out {out}: holds a report.md but no summary.json of '
+                             'sernn-experiment; expected a folder without them (not '
+                             'overwritten)')
+        return {}
+    try:
+        old = json.loads(previous.read_text())
+    except (ValueError, UnicodeDecodeError) as error:
+        raise ValueError(f'{previous}: not valid JSON ({error}); expected a summary.json of '
+                         'sernn-experiment (not overwritten)') from None
+    if not (isinstance(old, dict) and isinstance(old.get('metrics'), dict)
+            and isinstance(old.get('messages'), dict)):
+        raise ValueError(f'{previous}: not a summary of sernn-experiment (no metrics and '
+                         'messages); not overwritten: choose another --out')
+    return {t: row['published'] for t, row in old['messages'].items()
+            if isinstance(row, dict) and isinstance(row.get('published'), int)}
+
+
 def main(argv=None):
     """``sernn-experiment report BAG [--out DIR]``."""
     from sernn_experiment.cli_errors import CommandParser
@@ -322,17 +349,7 @@ def main(argv=None):
     if out.exists() and not out.is_dir():
         raise ValueError(f'--out {out}: not a folder; expected a folder for summary.json, '
                          'plots/ and report.md')
-    previous = out / 'summary.json'
-    published = {}
-    if previous.is_file():   # keep the runner's publication counts
-        try:
-            old = json.loads(previous.read_text())
-        except (ValueError, UnicodeDecodeError) as error:
-            raise ValueError(f'{previous}: not valid JSON ({error}); move it away to report '
-                             'into this folder') from None
-        messages = old.get('messages', {}) if isinstance(old, dict) else {}
-        published = {t: row['published'] for t, row in messages.items()
-                     if isinstance(row, dict) and isinstance(row.get('published'), int)}
+    published = _previous_publication_counts(out)
     summary = report_from_bag(args.bag, out, published=published)
     strict_json.write(out / 'summary.json', summary)
     print(f'report: {out / "report.md"}\nsummary: {out / "summary.json"}')
