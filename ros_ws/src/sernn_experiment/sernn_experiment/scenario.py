@@ -74,10 +74,10 @@ def _mapping(d, key):
 
 
 def _in_section(section, build, values):
-    """``build(values)``; a ``ValueError`` gets the section's name in front."""
+    """``build(values)``; a ``ValueError`` (or ``TypeError``) gets the section's name."""
     try:
         return build(values)
-    except ValueError as error:
+    except (TypeError, ValueError) as error:
         text = str(error)
         raise ValueError(text if text.startswith(section) else f'{section}: {text}') from None
 
@@ -271,7 +271,9 @@ def _identifier_config(ident):
         names = sorted(p.stem for p in presets_dir().glob('*.yaml'))
         raise ValueError(f"identifier.preset={preset!r} is not allowed; expected one of "
                          f"{', '.join(names)} or a preset YAML file")
-    return load_preset(preset).replace(**ident['overrides'])
+    config = load_preset(preset)
+    return _in_section('identifier.overrides', lambda over: config.replace(**over),
+                       ident['overrides'])
 
 
 def load_scenario(name_or_path):
