@@ -17,6 +17,7 @@ for a missing or non-finite number).
 
 import json
 from pathlib import Path
+import warnings
 
 import numpy as np
 import yaml
@@ -125,7 +126,9 @@ def scenario_of(bag):
 
 
 def _rms_per_joint(x):
-    with np.errstate(invalid='ignore'):
+    """RMS over time per joint; NaN where no sample is there (no warning)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter('ignore', RuntimeWarning)     # "mean of empty slice"
         return np.sqrt(np.nanmean(np.asarray(x) ** 2, axis=0))
 
 
