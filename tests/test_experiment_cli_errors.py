@@ -7,9 +7,9 @@ tree (sentinel files inside and outside the bags included) before and
 after: an error case changes nothing at all; a case that succeeds changes
 nothing outside its output folder. The bad bags are made here: random
 bytes, an MCAP file cut in the middle of a record (from a bag written with
-the project's bag writer), an empty folder, a metadata.yaml that is not
-YAML, and metadata.yaml listing a (valid) bag file outside the bag folder
-by an absolute path or by ``..``.
+the project's bag writer), zeros inside a chunk, an empty folder, a
+metadata.yaml that is not YAML, and metadata.yaml listing a (valid) bag
+file outside the bag folder by an absolute path or by ``..``.
 """
 
 import hashlib
@@ -85,6 +85,8 @@ def root(tmp_path_factory):
     (root / 'truncated').mkdir()
     (root / 'truncated' / 'truncated_0.mcap').write_bytes(mcap[:int(len(mcap) * 0.6) + 3])
     (root / 'random.mcap').write_bytes(np.random.default_rng(1).bytes(4096))
+    middle = len(mcap) // 2                                  # zeros inside a chunk
+    (root / 'corrupt.mcap').write_bytes(mcap[:middle] + bytes(1500) + mcap[middle + 1500:])
     (root / 'random_dir').mkdir()
     (root / 'random_dir' / 'random_dir_0.mcap').write_bytes(np.random.default_rng(2).bytes(4096))
     (root / 'empty').mkdir()
@@ -212,6 +214,10 @@ CASES = [
      ['random.mcap', 'not a readable MCAP file', 'magic']),
     ('info: folder of random bytes', ['info', 'ROOT/random_dir'], 2,
      ['random_dir_0.mcap', 'not a readable MCAP file']),
+    ('info: corrupt chunk', ['info', 'ROOT/corrupt.mcap'], 2,
+     ['corrupt.mcap', 'not a readable MCAP file', 'corrupt data']),
+    ('report: corrupt chunk', ['report', 'ROOT/corrupt.mcap', '--out', 'ROOT/out'], 2,
+     ['corrupt.mcap', 'corrupt data']),
     ('info: missing path', ['info', 'ROOT/no_such_bag'], 2,
      ['no_such_bag', 'no such file or folder']),
     ('info: empty folder', ['info', 'ROOT/empty'], 2, ['empty', 'no .mcap file']),

@@ -154,8 +154,13 @@ def read_metadata_yaml(path):
 
 
 def _not_mcap(path, error):
-    reason = ('it does not start with the MCAP magic bytes' if isinstance(error, InvalidMagic)
-              else ' '.join(str(error).split()) or type(error).__name__)
+    """The BagError for a file the MCAP parser fails on."""
+    if isinstance(error, InvalidMagic):
+        reason = 'it does not start with the MCAP magic bytes'
+    else:
+        text = ' '.join(str(error).split())
+        reason = text if isinstance(error, McapError) else f'{type(error).__name__}: {text}'
+        reason = f'corrupt data: {reason}' if reason else 'corrupt data'
     return BagError(f'{path}: not a readable MCAP file ({reason}); expected a rosbag2 MCAP '
                     'bag')
 
@@ -169,7 +174,7 @@ def _iter_records(path, state):
                 yield record
         except EndOfFile:
             state['truncated'] = True
-        except McapError as error:
+        except Exception as error:      # what other bytes make the parser (or zstd) raise
             raise _not_mcap(path, error) from None
 
 
@@ -220,7 +225,13 @@ def read_messages(path, topics=None, decode=True, log_time_order=False):
                                     f'no decoder for {channel.message_encoding!r} on '
                                     f'{channel.topic}')
                             decoders[channel.schema_id] = decoder
-                        message = decoder(record.data)
+                        try:
+                            message = decoder(record.data)
+                        except Exception as error:      # a payload that is not its type
+                            raise BagError(
+                                f'{file_path}: a message on {channel.topic} does not decode '
+                                f'as {schema.name if schema else "its schema"} '
+                                f'({type(error).__name__}: {error})') from None
                     yield BagMessage(
                         channel.topic, schema.name if schema else '', record.data,
                         record.log_time, record.publish_time, record.sequence, message)
@@ -277,7 +288,9 @@ def bag_info(path):
                             footer = item
             except EndOfFile:
                 state['truncated'] = True
-            except McapError as error:
+            except BagError:
+                raise
+            except Exception as error:  # what other bytes make the parser (or zstd) raise
                 raise _not_mcap(file_path, error) from None
         info['truncated'] = info['truncated'] or state['truncated']
         info['has_summary'] = info['has_summary'] and footer is not None and statistics is not None
