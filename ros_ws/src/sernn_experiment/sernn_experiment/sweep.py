@@ -30,6 +30,8 @@ from pathlib import Path
 
 import numpy as np
 
+from sernn_ident import strict_json
+
 from sernn_experiment.sweep_catalogue import (
     ABLATIONS, ALL_CONTROLLERS, CONDITIONS, CONTROLLERS, REFERENCES)
 
@@ -257,8 +259,7 @@ def main(argv=None):
             argv if argv is not None else sys.argv[1:])
         text = payload_markdown(records, f'Command: `{cmd.strip()}`  \n{len(records)} pairs.')
         (out / 'payload.md').write_text(text)
-        (out / 'payload.json').write_text(json.dumps({'command': cmd, 'runs': records},
-                                                     indent=1))
+        (out / 'payload.json').write_text(strict_json.dumps({'command': cmd, 'runs': records}))
         print(text)
         return 0
     if args.from_json:
@@ -274,8 +275,8 @@ def main(argv=None):
             f'  \n{len(records)} runs.'
         text = markdown(rows, header, per_reference(records))
         (out / 'sweep.md').write_text(text)
-        (out / 'sweep.json').write_text(json.dumps({'command': commands, 'summary': rows,
-                                                    'runs': records}, indent=1))
+        (out / 'sweep.json').write_text(strict_json.dumps({'command': commands, 'summary': rows,
+                                                           'runs': records}))
         print(text)
         return 0
     if args.quick:
@@ -318,8 +319,8 @@ def main(argv=None):
     header = (f'Command: `{cmd.strip()}`  \n{len(records)} runs, seeds 1..{args.seeds}, '
               f'{args.duration:g} s each, references {", ".join(args.references)}; '
               f'wall time {time.time() - t0:.0f} s.')
-    (out / 'sweep.json').write_text(json.dumps({'command': cmd, 'summary': rows,
-                                                'runs': records}, indent=1))
+    (out / 'sweep.json').write_text(strict_json.dumps({'command': cmd, 'summary': rows,
+                                                       'runs': records}))
     text = markdown(rows, header, per_reference(records))
     (out / 'sweep.md').write_text(text)
     print(text)
