@@ -29,6 +29,7 @@ such the controller's safe law is used (no weights: the core's ``None``).
 States are processed strictly in order, one command each.
 """
 
+import dataclasses
 import time
 from collections import OrderedDict
 
@@ -39,15 +40,18 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
+from sernn_node_common.command import encode_command, session_source
 from sernn_node_common.lifecycle import PublicationCounter, spin_node
+from sernn_node_common.message_checks import (FUTURE_WINDOW_S, QUIET_S, Rejections, StampOrder,
+                                              joint_state_problem, snapshot_problem)
 from sernn_node_common.ros_parameters import (NodeParameterError, add_set_callback,
                                               declare_table, warn_undeclared)
 from sernn_node_common.stamps import ns_to_stamp, stamp_to_ns
-from sernn_node_common.weight_snapshot import SnapshotError, decode_snapshot
 from std_msgs.msg import Float64MultiArray
 
 from loq_controller.controller import ControllerConfig, LoqController
-from loq_controller.parameters import NODE_PARAMETERS, config_specs
+from loq_controller.parameters import (JOINT_NAMES, NODE_PARAMETERS, config_specs,
+                                       default_joint_names)
 from loq_controller.references import Reference
 from puma_sim.oracle import OracleModel
 
@@ -76,6 +80,10 @@ class LoqControllerNode(Node):
             self, [s for s in self.config_specs if s.name != 'n_joints'], n=n_joints['n_joints'])
         config_values = {name: value.tolist() if isinstance(value, np.ndarray) else value
                          for name, value in dict(config_values, **n_joints).items()}
+        joint_spec = dataclasses.replace(
+            JOINT_NAMES, default=default_joint_names(n_joints['n_joints']))
+        self.joint_names = declare_table(self, [joint_spec],
+                                         n=n_joints['n_joints'])['joint_names']
         try:
             self.config = ControllerConfig.from_dict(config_values, preset=preset)
         except ValueError as error:
@@ -98,11 +106,16 @@ class LoqControllerNode(Node):
         self.pending_states = OrderedDict()   # stamp_ns -> (msg, wall time received)
         self.snapshots = OrderedDict()        # stamp_ns -> WeightSnapshot
         self.sample = 0                       # k of the next command
-        self.last_stamp = -1
-        self.counts = {'stale_snapshots': 0, 'no_snapshot': 0, 'rejected_snapshots': 0,
-                       'rejected_states': 0}
+        self.counts = {'stale_snapshots': 0, 'no_snapshot': 0, 'duplicate_snapshots': 0,
+                       'flagged_snapshots': 0, 'resent_commands': 0, 'restarts': 0}
+        self.rejections = Rejections()
+        self.source = session_source(self.get_name())
+        self.last_command = None              # (stamp_ns, message) of the last command
+        self.state_order = StampOrder(FUTURE_WINDOW_S * 1e9, QUIET_S * 1e9)
         self.counter = PublicationCounter('loq_controller')
-        self.joint_names = None
+        bounds = {'velocity': self.params['max_abs_velocity'], 'position': None,
+                  'effort': None}
+        self.state_bounds = bounds
         self.wall = Clock(clock_type=ClockType.STEADY_TIME)
 
         self.command_pub = self.create_publisher(
@@ -127,7 +140,7 @@ class LoqControllerNode(Node):
     def _publish_reference(self, k, stamp_ns):
         """reference(k) = q_d(k Ts), qd_d(k Ts), stamped ``stamp_ns``."""
         q_d, qd_d = self.reference(k * self.config.Ts)
-        msg = JointState(name=self.joint_names or [], position=[float(x) for x in q_d],
+        msg = JointState(name=self.joint_names, position=[float(x) for x in q_d],
                          velocity=[float(x) for x in qd_d])
         msg.header.stamp = ns_to_stamp(stamp_ns)
         self.counter.publish(self.reference_pub, msg)
@@ -154,36 +167,61 @@ class LoqControllerNode(Node):
     # -- inputs ----------------------------------------------------------------
 
     def on_joint_states(self, msg):
-        stamp = stamp_to_ns(msg.header.stamp)
-        y = np.asarray(msg.velocity, dtype=float)
-        if stamp <= self.last_stamp or stamp in self.pending_states:
-            return  # a state already answered (transient-local replay)
-        bad_position = self.config.position_source == 'measured' and (
-            len(msg.position) != self.config.n_joints
-            or not np.all(np.isfinite(msg.position)))
-        if y.size != self.config.n_joints or not np.all(np.isfinite(y)) or bad_position:
-            self.counts['rejected_states'] += 1
+        """Check, judge the stamp (:class:`StampOrder`), queue; rejected states get no command."""
+        required = ('velocity', 'position') if self.config.position_source == 'measured' \
+            else ('velocity',)
+        problem = joint_state_problem(msg, self.joint_names, self.state_bounds, required)
+        if problem is not None:
+            self.rejections.reject('states', problem)
             self.get_logger().warn(
-                f'/joint_states rejected: {y.size} velocities (expected '
-                f'{self.config.n_joints}), non-finite, or no valid position '
-                f'(position_source {self.config.position_source}); no command for it',
+                f'/joint_states rejected ({problem}; expected joints {self.joint_names}, '
+                f'finite, |velocity| <= {self.params["max_abs_velocity"]}); no command for it',
                 throttle_duration_sec=1.0)
             return
-        if self.joint_names is None:
-            self.joint_names = list(msg.name)
-        self.pending_states[stamp] = (msg, self.wall.now().nanoseconds)
+        stamp = stamp_to_ns(msg.header.stamp)
+        now = self.wall.now().nanoseconds
+        if stamp in self.pending_states:
+            self.rejections.reject('states', 'duplicate')
+            return
+        order = self.state_order.classify(stamp, now)
+        if order == 'duplicate':
+            # the sim resends a state whose command it has not received: send it again
+            self.rejections.reject('states', 'duplicate')
+            if self.last_command is not None and self.last_command[0] == stamp:
+                self.counts['resent_commands'] += 1
+                self.counter.publish(self.command_pub, self.last_command[1])
+            return
+        if order in ('old', 'future'):
+            self.rejections.reject('states', f'{order}_stamp')
+            return
+        if order == 'restart':
+            self._restart(stamp)
+        self.state_order.accept(stamp, now)
+        self.pending_states[stamp] = (msg, now)
         self._process()
 
+    def _restart(self, stamp):
+        """The state stream started again (a restarted sim): start again from sample 0."""
+        self.counts['restarts'] += 1
+        self.get_logger().warn(f'/joint_states restarted at stamp {stamp} ns: new controller '
+                               'core, sample 0')
+        self.pending_states.clear()
+        self.snapshots.clear()
+        self.sample = 0
+        self.last_command = None
+        self.core = LoqController(
+            self.config, self.reference,
+            model=self.oracle.model if self.oracle is not None else None)
+
     def on_weights(self, msg):
-        try:
-            snapshot = decode_snapshot(msg)
-            missing = [name for name in ('A', 'B', 'C', 'E_o') if name not in snapshot.matrices]
-            if missing:
-                raise SnapshotError(f'blocks {missing} missing')
-        except SnapshotError as error:
-            self.counts['rejected_snapshots'] += 1
-            self.get_logger().warn(f'/sernn/weights rejected: {error}',
+        snapshot, problem = snapshot_problem(msg, self.config.n_joints, self.config.n_joints)
+        if problem is not None:
+            self.rejections.reject('snapshots', problem)
+            self.get_logger().warn(f'/sernn/weights rejected ({problem})',
                                    throttle_duration_sec=1.0)
+            return
+        if snapshot.stamp_ns in self.snapshots:
+            self.counts['duplicate_snapshots'] += 1     # the first for a sample is used
             return
         self._remember(snapshot)
         self._process()
@@ -230,12 +268,16 @@ class LoqControllerNode(Node):
         position = None
         if self.config.position_source == 'measured':
             position = np.asarray(msg.position, dtype=float)
+        if snapshot is not None and 'measurement_rejected' in snapshot.matrices:
+            self.counts['flagged_snapshots'] += 1
         u = self.core.compute(k, y, snapshot, position_k=position)
         self.sample += 1
-        self.last_stamp = stamp
-        self.counter.publish(self.command_pub, Float64MultiArray(data=[float(x) for x in u]))
-        info = self.core.last
+        # reference(k+1) first: the identifier needs it for state k+1, which follows u(k)
         self._publish_reference(k + 1, stamp + round(self.config.Ts * 1e9))
+        command = encode_command(u, stamp, self.source)
+        self.last_command = (stamp, command)
+        self.counter.publish(self.command_pub, command)
+        info = self.core.last
         self.counter.publish(self.estimate_pub, JointState(
             header=msg.header, name=self.joint_names,
             position=[float(x) for x in info['Y']], velocity=[float(x) for x in y],
@@ -252,10 +294,11 @@ class LoqControllerNode(Node):
                   'phase': self.core.phase, 'samples': self.sample,
                   'step_rate_hz': f'{rate:.1f}',
                   'missing_snapshots': self.core.missing_snapshot_count,
-                  'non_finite_commands': self.core.nonfinite_count, **self.counts}
+                  'non_finite_commands': self.core.nonfinite_count, **self.counts,
+                  **self.rejections.as_values()}
         status = DiagnosticStatus(name='loq_controller: controller', hardware_id='sernn')
         degraded = self.counts['stale_snapshots'] + self.counts['no_snapshot'] \
-            + self.counts['rejected_snapshots'] + self.counts['rejected_states']
+            + self.rejections.total()
         status.level = DiagnosticStatus.WARN if degraded else DiagnosticStatus.OK
         status.message = f'phase {self.core.phase}' + (
             f' ({degraded} degraded inputs)' if degraded else '')
@@ -265,7 +308,8 @@ class LoqControllerNode(Node):
         self.counter.publish(self.diagnostics_pub, array)
 
     def write_statistics(self):
-        self.counter.write(self.params['statistics_file'], samples=self.sample, **self.counts)
+        self.counter.write(self.params['statistics_file'], samples=self.sample, **self.counts,
+                           **self.rejections.as_values())
 
 
 def main(args=None):

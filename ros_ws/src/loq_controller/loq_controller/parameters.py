@@ -113,7 +113,21 @@ NODE_PARAMETERS = (
     ParameterSpec('diagnostics_period', 'double', 1.0,
                   'period of /diagnostics [s, node clock: sim time with use_sim_time]',
                   low=0.01, high=3600.0),
+    ParameterSpec('max_abs_velocity', 'double', 50.0,
+                  'a measured velocity beyond this bound [rad/s] is rejected', low=0.0,
+                  high=1e6),
 )
+
+#: The configured joint set (n_joints names, the sim's order); declared once n_joints is known.
+JOINT_NAMES = ParameterSpec(
+    'joint_names', 'string_array', None,
+    'joint names of /joint_states and the commands, in order (n_joints unique names); '
+    'a message with other names is rejected')
+
+
+def default_joint_names(n):
+    """The simulator's default names: joint_1 .. joint_n."""
+    return [f'joint_{i + 1}' for i in range(n)]
 
 
 def config_specs(preset):

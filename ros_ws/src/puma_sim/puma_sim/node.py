@@ -23,11 +23,17 @@ Topics (names remappable)
     clock, while the sim makes no progress (startup wait; WARN "waiting for
     command u(k)" when a command is missing); and once at the end.
 ``/effort_controller/commands`` (std_msgs/Float64MultiArray, subscribed)
-    ros2_control forward-command convention: ``data`` = n joint torques
-    [N m] in ``joint_names`` order, ``layout`` ignored.  A message with the
-    wrong length or a non-finite value is dropped with a throttled warning
-    and counted (``rejected_commands``); the last valid command (zeros before
-    the first) is held.
+    ros2_control forward-command layout (``data`` = n joint torques [N m]
+    in ``joint_names`` order) plus the labels of
+    :mod:`sernn_node_common.command`: the stamp of the state it answers and
+    its sender.  Each command is checked
+    (:func:`sernn_node_common.message_checks.command_problem`: size, finite,
+    ``|u| <= 10 x effort_limit``; below that torques are saturated to the
+    limit and counted) and its stamp judged; a rejected command never steps
+    the sim and is counted per cause as ``rejected_commands.<cause>``:
+    ``size``, ``non_finite``, ``bound``, ``unstamped``, ``foreign_source``,
+    ``duplicate`` (the stamp already answered: a resend), ``old``,
+    ``future``, ``unsolicited`` (before state 0 or after the last state).
 
 All topics are reliable and keep-all (a slow reader holds the writer back by
 DDS flow control; no sample is dropped).
@@ -41,25 +47,34 @@ Modes
        a warning), and publish state 0.  State 0 is published once: a node
        that subscribes later misses it (so set ``min_state_subscribers`` to
        the number of consumers, e.g. 3 for identifier, controller, recorder).
-    2. **Which command is u(k)**: the first command message received after
-       state k was published is u(k) (a controller sends exactly one command
-       in response to each state).  The sim then steps with it (or, if it is
-       rejected, with the last valid command held: a rejected reply still
-       counts as the reply to state k, so the loop never deadlocks) and
-       publishes state k+1.  Commands received before state 0, or after the
-       final state, are ignored and counted as ``unsolicited_commands``.
+    2. **Which command is u(k)**: the first valid command whose stamp is
+       state k's stamp, from the bound source.  The source is bound by the
+       first such command; a command of another source is rejected
+       (``foreign_source``) unless the bound source has sent no accepted
+       command for ``QUIET_S`` wall seconds (a restarted controller), which
+       rebinds (counted, ``source_changes``).  The sim then steps with it and
+       publishes state k+1.  While no valid u(k) has come, state k is
+       published again every ``RESEND_PERIOD_S`` wall seconds (counted,
+       ``resent_states``), so that a node that (re)started and missed it,
+       or that rejected it, answers; the same stamp is a duplicate to a node
+       that already used it (see :class:`sernn_node_common.message_checks.StampOrder`).
     3. After the final sample K = round(duration / Ts) (``duration`` > 0) is
        published, the node waits for its reliable messages to be
        acknowledged and exits with status 0.
 ``realtime``
     A wall timer of period ``Ts / speed_factor`` steps the sim with the last
-    valid command (zero-order hold; ticks without a new command are counted
-    as ``held_commands``).  Safe stop: when no valid command has arrived for
-    ``command_timeout`` wall seconds (and before the first command), the
-    sim steps with ``safe_stop``: ``brake`` (default; joint brakes engaged,
-    qd = 0 and q held, zero motor torque, like the PUMA's power-off brakes)
-    or ``zero_torque``.  A new valid command releases the stop.  Each entry
-    into the stop after running is counted (``safe_stops``).
+    accepted command (zero-order hold).  A command is accepted if valid,
+    stamped and from the bound source (same rules as lockstep) and its stamp
+    is one of the last ``MAX_LATE_SAMPLES`` states; ticks without a new
+    command are counted as ``held_commands``; a command applied at tick k+1
+    that answers a state older than k is *late* (``late_commands``; the
+    largest lateness in samples is ``max_command_lateness``).  Safe stop:
+    when no valid command has arrived for ``command_timeout`` wall seconds
+    (and before the first command), the sim steps with ``safe_stop``:
+    ``brake`` (default; joint brakes engaged, qd = 0 and q held, zero motor
+    torque, like the PUMA's power-off brakes) or ``zero_torque``.  A new
+    valid command releases the stop.  Each entry into the stop after
+    running is counted (``safe_stops``).
 
 Parameters: see :func:`puma_sim.config.parameter_specs`; all declared with
 descriptions and ranges, validated at start (an invalid value ends the node
@@ -80,7 +95,10 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.task import Future
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
+from sernn_node_common.command import command_header
 from sernn_node_common.lifecycle import PublicationCounter, spin_node
+from sernn_node_common.message_checks import (MAX_LATE_SAMPLES, PLAUSIBLE_TORQUE_RATIO, QUIET_S,
+                                              RESEND_PERIOD_S, Rejections, command_problem)
 from sernn_node_common.parameter_table import STATISTICS_FILE
 from sernn_node_common.ros_parameters import add_set_callback, declare_table, warn_undeclared
 from sernn_node_common.stamps import ns_to_stamp, sample_stamp_ns
@@ -112,8 +130,15 @@ class PumaSimNode(Node):
         self._last_command = np.zeros(self.sim.n)
         self._new_command = False
         self._last_command_wall = None
-        self.rejected_commands = 0
-        self.unsolicited_commands = 0
+        self.rejections = Rejections()
+        self._source = None               # the bound commander (sernn_node_common.command)
+        self._source_wall = None          # wall time of its last accepted command
+        self._command_stamp = None        # stamp answered by the last accepted command
+        self.source_changes = 0
+        self.resent_states = 0
+        self.late_commands = 0
+        self.max_command_lateness = 0
+        self._published_wall = None       # wall time state k was (last) published
         self.held_commands = 0
         self.safe_stops = 0
         self._state = 'waiting'
@@ -135,9 +160,11 @@ class PumaSimNode(Node):
         self._diag_every = max(1, int(round(self.config.diagnostics_period
                                             / self.config.sample_time)))
         self._k_at_timer = -1
+        self._period_ns = sample_stamp_ns(1, self.config.sample_time)
         self.diag_timer = self.create_timer(self.config.diagnostics_period, self._diag_tick)
         if self.config.mode == 'lockstep':
             self.startup_timer = self.create_timer(0.02, self._lockstep_startup)
+            self.resend_timer = self.create_timer(RESEND_PERIOD_S / 5, self._resend_state)
         else:
             self._started = True
             self._publish_state()
@@ -168,33 +195,76 @@ class PumaSimNode(Node):
 
     # --- commands -------------------------------------------------------
 
-    def _decode(self, msg):
-        """Command torques from a Float64MultiArray, or None if invalid."""
-        data = np.asarray(msg.data, dtype=float)
-        if data.shape != (self.sim.n,) or not np.all(np.isfinite(data)):
-            self.rejected_commands += 1
-            self.get_logger().warn(
-                f'rejected command: expected {self.sim.n} finite torques '
-                f'(order {self.sim.joint_names}), got {len(data)} values {data.tolist()[:8]}; '
-                f'holding the last valid command ({self.rejected_commands} rejected so far)',
-                throttle_duration_sec=1.0)
+    @property
+    def rejected_commands(self):
+        """Commands rejected, all causes."""
+        return self.rejections.total('commands')
+
+    def _reject(self, cause, detail=''):
+        self.rejections.reject('commands', cause)
+        self.get_logger().warn(
+            f'rejected command ({cause}{detail}): not stepping on it '
+            f'({self.rejected_commands} rejected so far)', throttle_duration_sec=1.0)
+
+    def _accept_command(self, msg, now):
+        """The torques of ``msg`` if the sim may use it now, else None (counted by cause)."""
+        problem = command_problem(msg.data, self.sim.n, self.config.effort_limit,
+                                  PLAUSIBLE_TORQUE_RATIO)
+        if problem is not None:
+            self._reject(problem, f'; expected {self.sim.n} finite torques, order '
+                         f'{self.sim.joint_names}, got {len(msg.data)} values')
             return None
-        return data
+        stamp, source = command_header(msg)
+        if stamp is None or source is None:
+            self._reject('unstamped')
+            return None
+        if not self._started or self.done.done():
+            self._reject('unsolicited')
+            return None
+        current = self._stamp_ns(self.sim.k)
+        answered = self._command_stamp
+        if stamp > current:
+            self._reject('future')
+            return None
+        if stamp == answered:
+            self._reject('duplicate')
+            return None
+        lockstep = self.config.mode == 'lockstep'
+        if stamp < current and (lockstep or stamp < self._stamp_ns(
+                self.sim.k - MAX_LATE_SAMPLES) or (answered is not None and stamp < answered)):
+            self._reject('old')
+            return None
+        if self._source is not None and source != self._source:
+            if now - self._source_wall < QUIET_S:
+                self._reject('foreign_source', f' {source!r}, bound to {self._source!r}')
+                return None
+            self.source_changes += 1
+            self.get_logger().warn(f'commands now from {source!r} (was {self._source!r})')
+        if self._source is None:
+            self.get_logger().info(f'commands from {source!r}')
+        self._source, self._source_wall = source, now
+        self._command_stamp = stamp
+        lateness = self.sim.k - int(round(stamp / self._period_ns))
+        if lateness > 0:
+            self.late_commands += 1
+            self.max_command_lateness = max(self.max_command_lateness, lateness)
+        return np.asarray(msg.data, dtype=float)
+
+    def _stamp_ns(self, k):
+        return sample_stamp_ns(k, self.config.sample_time)
 
     def _on_command(self, msg):
-        command = self._decode(msg)
-        if command is not None:
-            self._last_command = command
-            self._new_command = True
-            self._last_command_wall = time.monotonic()
-        if self.config.mode != 'lockstep':
+        now = time.monotonic()
+        command = self._accept_command(msg, now)
+        if command is None:
             return
-        if not self._started or self.done.done():
-            self.unsolicited_commands += 1
-            return
-        # lockstep: this is u(k), the first command after state k was published
-        self.sim.step(self._last_command)
-        self._after_step()
+        self._last_command = command
+        self._new_command = True
+        self._last_command_wall = now
+        if self.config.mode == 'lockstep':
+            # lockstep: u(k), the command answering state k
+            self.sim.step(self._last_command)
+            self._after_step()
 
     # --- stepping -------------------------------------------------------
 
@@ -226,6 +296,15 @@ class PumaSimNode(Node):
         self._state = 'running'
         self._rate_mark = (time.monotonic(), self.sim.k)
         self._publish_state()
+
+    def _resend_state(self):
+        """Lockstep: state k again while its command is missing (see the module docstring)."""
+        if not self._started or self.done.done() or self._published_wall is None:
+            return
+        if time.monotonic() - self._published_wall >= RESEND_PERIOD_S:
+            self.resent_states += 1
+            self._published_wall = time.monotonic()
+            self.counter.publish(self.state_pub, self._measured)
 
     def _realtime_tick(self):
         if self.done.done():
@@ -276,6 +355,7 @@ class PumaSimNode(Node):
         return ns_to_stamp(sample_stamp_ns(self.sim.k, self.config.sample_time))
 
     def _publish_state(self):
+        self._published_wall = time.monotonic()
         stamp = self._stamp()
         sim = self.sim
         effort = sim.applied_effort.tolist()
@@ -295,12 +375,14 @@ class PumaSimNode(Node):
         truth.effort = effort
         self.counter.publish(self.clock_pub, Clock(clock=stamp))
         self.counter.publish(self.truth_pub, truth)
+        self._measured = measured     # resent (/joint_states only) while u(k) is missing
         self.counter.publish(self.state_pub, measured)
 
     def write_statistics(self):
         """Messages published per topic, to ``statistics_file`` (JSON), if set."""
         self.counter.write(self.statistics_file, samples=self.sim.k,
-                           rejected_commands=self.rejected_commands)
+                           rejected_commands=self.rejected_commands,
+                           **self.rejections.as_values())
 
     def _diag_tick(self):
         # realtime: every period; lockstep: only while the sim makes no progress
@@ -341,8 +423,13 @@ class PumaSimNode(Node):
             'saturation_count': sim.saturation_count,
             'saturation_per_joint': sim.saturation_per_joint.tolist(),
             'rejected_commands': self.rejected_commands,
-            'unsolicited_commands': self.unsolicited_commands,
+            **self.rejections.as_values(),
+            'command_source': self._source or '',
+            'source_changes': self.source_changes,
+            'resent_states': self.resent_states,
             'held_commands': self.held_commands,
+            'late_commands': self.late_commands,
+            'max_command_lateness': self.max_command_lateness,
             'safe_stops': self.safe_stops,
             'step_rate_hz': f'{self._step_rate:.1f}',
             'payload_mass': sim.payload,

@@ -20,12 +20,22 @@ averaged forgetting signal, ``vff_signal: averaged``)
 
 Per sample k, :meth:`sernn_ident.guarded_step.GuardedIdentifier.step` (the
 step the in-process loop runs too): ``predict(u(k-1))`` gives yhat(k), then
-``update(y(k))`` trains on it (docs/method.md 4, "Order of one online step").  A measurement
-with the wrong size, a non-finite value or a value beyond the configured
-bound is not given to the estimator: the weights are kept and the sample is
-counted as rejected.  An update that leaves non-finite or exploding weights
-or covariance is undone (the last good state is restored), counted, and
-never published: the snapshot of that sample carries the restored weights.
+``update(y(k))`` trains on it (docs/method.md 4, "Order of one online step").
+
+Every input is checked before it touches any state
+(:mod:`sernn_node_common.message_checks`): names equal to ``joint_names``
+(which size the network; nothing is sized from a message), one finite
+value per joint, ``|y| <= max_abs_velocity``, ``|u| <= max_abs_effort``;
+stamps by :class:`~sernn_node_common.message_checks.StampOrder`.  Rejected
+messages are counted per cause in ``/diagnostics``
+(``rejected_measurements.<cause>``, ``rejected_references.<cause>``).  A
+rejected measurement whose stamp would be next still gets a snapshot: the
+kept weights, with a block ``measurement_rejected`` = 1 (``flagged_snapshots``).
+A duplicate of the last used state (the sim resends it while its command
+is missing) gets the same snapshot again, without a second update
+(``resent_snapshots``).  An update that leaves non-finite or exploding
+weights or covariance is undone (the last good state is restored), counted,
+and never published: the snapshot of that sample carries the restored weights.
 """
 
 import time
@@ -48,6 +58,8 @@ from sernn_ident.weights import initial_weights
 from sernn_node_common.lifecycle import PublicationCounter, spin_node
 from sernn_node_common.ros_parameters import (NodeParameterError, add_set_callback,
                                               declare_table, warn_undeclared)
+from sernn_node_common.message_checks import (FUTURE_WINDOW_S, QUIET_S, Rejections,
+                                              StampOrder, joint_state_problem)
 from sernn_node_common.stamps import stamp_to_ns
 from sernn_node_common.weight_snapshot import encode_snapshot
 
@@ -74,13 +86,17 @@ class SernnIdentNode(Node):
             raise NodeParameterError(
                 f"parameter 'preset_overrides' = {self.params['preset_overrides']!r} is "
                 f'invalid: {error}') from None
-        self.net = None              # built on the first valid message (sizes from it)
-        self.identifier = None       # the guarded step around it
-        self.joint_names = None
+        self.joint_names = self.params['joint_names']   # the configured joint set: sizes
+        self._build_network(len(self.joint_names))
         self.previous_effort = None  # u(k-1) of the last accepted sample
         self.pending_prediction = None   # (stamp of sample k-1, yhat(k)) waiting for u(k-1)
         self.samples = 0
-        self.rejected = 0
+        self.rejections = Rejections()
+        self.state_order = StampOrder(FUTURE_WINDOW_S * 1e9, QUIET_S * 1e9)
+        self.flagged_snapshots = 0
+        self.resent_snapshots = 0
+        self.restarts = 0
+        self.last_snapshot = None    # (stamp_ns, message) of the last published snapshot
         self.errors = []
         self.counter = PublicationCounter('sernn_ident')
         self._rate_start = (time.monotonic(), 0)
@@ -126,46 +142,42 @@ class SernnIdentNode(Node):
 
     # -- measurement validation ----------------------------------------------
 
-    def _validate(self, msg):
-        """Return (y, u) of a usable message, or None with a throttled warning."""
-        y = np.asarray(msg.velocity, dtype=float)
-        u = np.asarray(msg.effort, dtype=float)
-        problem = None
-        if y.size == 0:
-            problem = 'no velocity'
-        elif self.net is not None and (y.size != self.net.n_outputs
-                                       or u.size != self.net.n_inputs):
-            problem = (f'{y.size} velocities and {u.size} efforts, expected '
-                       f'{self.net.n_outputs} and {self.net.n_inputs}')
-        elif self.net is None and u.size != y.size:
-            problem = f'{y.size} velocities but {u.size} efforts'
-        elif not (np.all(np.isfinite(y)) and np.all(np.isfinite(u))):
-            problem = 'non-finite value'
-        elif np.max(np.abs(y)) > self.params['max_abs_velocity']:
-            problem = f'|velocity| {np.max(np.abs(y)):.3g} > max_abs_velocity'
-        elif np.max(np.abs(u)) > self.params['max_abs_effort']:
-            problem = f'|effort| {np.max(np.abs(u)):.3g} > max_abs_effort'
-        if problem is not None:
-            self.rejected += 1
-            self.get_logger().warn(
-                f'/joint_states rejected ({problem}); weights kept, {self.rejected} rejected',
-                throttle_duration_sec=1.0)
-            return None
-        return y, u
+    @property
+    def rejected(self):
+        """Measurements rejected, all causes."""
+        return self.rejections.total('measurements')
 
-    def _build_network(self, msg, n):
+    def _problem(self, msg):
+        """Why a /joint_states message may not be used (None: usable)."""
+        return joint_state_problem(
+            msg, self.joint_names, {'velocity': self.params['max_abs_velocity'],
+                                    'effort': self.params['max_abs_effort'], 'position': None},
+            required=('velocity', 'effort'))
+
+    def _build_network(self, n):
         initial = initial_weights(self.params['initial_weights'], n,
                                   seed=self.params['initial_weights_seed'],
                                   scale=self.params['initial_weights_scale'])
         self.net = build_network(n, n, config=self.config, initial_weights=initial)
         self.identifier = GuardedIdentifier(self.net, self.params['weight_limit'],
                                             self.params['covariance_trace_limit'])
-        self.joint_names = list(msg.name) or [f'joint_{i + 1}' for i in range(n)]
 
     # -- the online step -----------------------------------------------------
 
     def on_reference(self, msg):
+        problem = joint_state_problem(
+            msg, self.joint_names, {'velocity': self.params['max_abs_velocity'],
+                                    'position': None, 'effort': None},
+            required=('velocity',))
+        if problem is not None:
+            self.rejections.reject('references', problem)
+            self.get_logger().warn(f'{self.reference_topic} rejected ({problem})',
+                                   throttle_duration_sec=1.0)
+            return
         stamp = stamp_to_ns(msg.header.stamp)
+        if stamp in self.references:
+            self.rejections.reject('references', 'duplicate')   # the first one is kept
+            return
         self.references[stamp] = np.asarray(msg.velocity, dtype=float)
         while len(self.references) > 1000:
             self.references.popitem(last=False)
@@ -179,11 +191,49 @@ class SernnIdentNode(Node):
         return None
 
     def on_joint_states(self, msg):
+        """Check the message and its stamp (:class:`StampOrder`) before it touches anything.
+
+        A duplicate of the last used state gets its snapshot again (a resend
+        by the sim); a state whose content is rejected but whose stamp would
+        be next gets the current weights, flagged ``measurement_rejected``,
+        so that the controller does not wait for them.
+        """
+        stamp = stamp_to_ns(msg.header.stamp)
+        now = time.monotonic_ns()
+        order = self.state_order.classify(stamp, now)
+        problem = self._problem(msg)
+        if problem is None and order == 'duplicate':
+            self.rejections.reject('measurements', 'duplicate')
+            if self.last_snapshot is not None and self.last_snapshot[0] == stamp:
+                self.resent_snapshots += 1
+                self.counter.publish(self.weights_pub, self.last_snapshot[1])
+            return
+        if problem is None and order in ('old', 'future'):
+            problem = f'{order}_stamp'
+        if problem is None and stamp in self.pending:
+            problem = 'duplicate'
+        if problem is not None:
+            self.rejections.reject('measurements', problem)
+            self.get_logger().warn(
+                f'/joint_states rejected ({problem}; expected joints {self.joint_names}, '
+                f'finite, within max_abs_velocity/max_abs_effort); weights kept, '
+                f'{self.rejected} rejected', throttle_duration_sec=1.0)
+            if problem != 'joint_names' and order in ('first', 'next') \
+                    and not self.pending:
+                self._publish_snapshot(stamp, flagged=True)
+            return
+        if order == 'restart':
+            self.restarts += 1
+            self.get_logger().warn(f'/joint_states restarted at stamp {stamp} ns: weights '
+                                   'kept, u(k-1) forgotten')
+            self.pending.clear()
+            self.previous_effort = None
+            self.pending_prediction = None
+        self.state_order.accept(stamp, now)
         if not self.needs_reference:
             self._step(msg, None)
             return
-        stamp = stamp_to_ns(msg.header.stamp)
-        self.pending[stamp] = (msg, time.monotonic_ns())
+        self.pending[stamp] = (msg, now)
         self._process_pending()
 
     def _process_pending(self):
@@ -206,13 +256,9 @@ class SernnIdentNode(Node):
             self._step(msg, y_des)
 
     def _step(self, msg, y_des):
-        """The online step on sample k (see the module docstring)."""
-        valid = self._validate(msg)
-        if valid is None:
-            return
-        y, u_previous = valid
-        if self.net is None:
-            self._build_network(msg, y.size)
+        """The online step on sample k (see the module docstring); ``msg`` was checked."""
+        y = np.asarray(msg.velocity, dtype=float)
+        u_previous = np.asarray(msg.effort, dtype=float)
         stamp = msg.header.stamp
         yhat = self.identifier.step(y, u_previous if self.previous_effort is not None else None,
                                     y_des=y_des)
@@ -228,8 +274,17 @@ class SernnIdentNode(Node):
         if self.net.sample_count > 1:
             self.errors.append(float(np.sqrt(np.mean(self.net.prediction_error ** 2))))
             del self.errors[:-self.params['error_window']]
-        self.counter.publish(self.weights_pub, encode_snapshot(
-            self.samples, stamp_to_ns(stamp), self.identifier.snapshot()))
+        self._publish_snapshot(stamp_to_ns(stamp))
+
+    def _publish_snapshot(self, stamp_ns, flagged=False):
+        """The snapshot of the sample stamped ``stamp_ns`` (header sample = count so far)."""
+        matrices = self.identifier.snapshot()
+        if flagged:
+            self.flagged_snapshots += 1
+            matrices['measurement_rejected'] = np.ones(1)
+        msg = encode_snapshot(self.samples, stamp_ns, matrices)
+        self.last_snapshot = (stamp_ns, msg)
+        self.counter.publish(self.weights_pub, msg)
         self.samples += 1
 
     @property
@@ -255,6 +310,8 @@ class SernnIdentNode(Node):
         self._rate_start = (now, self.samples)
         status = DiagnosticStatus(name='sernn_ident: identifier', hardware_id='sernn')
         values = {'samples': self.samples, 'rejected_measurements': self.rejected,
+                  **self.rejections.as_values(), 'flagged_snapshots': self.flagged_snapshots,
+                  'resent_snapshots': self.resent_snapshots, 'restarts': self.restarts,
                   'missing_references': self.missing_references,
                   'recoveries': self.recoveries, 'step_rate_hz': f'{rate:.1f}'}
         if self.net is not None:
@@ -278,7 +335,8 @@ class SernnIdentNode(Node):
 
     def write_statistics(self):
         self.counter.write(self.params['statistics_file'], samples=self.samples,
-                           rejected_measurements=self.rejected, recoveries=self.recoveries)
+                           rejected_measurements=self.rejected, recoveries=self.recoveries,
+                           **self.rejections.as_values())
 
 
 def main(args=None):

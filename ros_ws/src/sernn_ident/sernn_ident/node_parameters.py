@@ -47,6 +47,9 @@ PARAMETERS = (
     S('error_window', 'int', 100,
       'samples in the running RMS of the prediction error', low=1, high=100000, runtime=True),
     STATISTICS_FILE,
+    S('joint_names', 'string_array', ['joint_1', 'joint_2', 'joint_3'],
+      'joint names of /joint_states in order (the sim\'s); they size the network '
+      '(P = M = their number); a message with other names is rejected'),
 )
 
 #: ``{name: default}`` of :data:`PARAMETERS`.

@@ -104,7 +104,8 @@ def _is_number(value):
 def check_value(spec, value, n=None):
     """``value`` converted to ``spec``'s kind; :class:`ParameterError` if not allowed.
 
-    ``n``: the length of per-joint arrays (``double_array``, ``string_array``).
+    ``n``: the length of per-joint arrays (``double_array``, ``string_array``; a
+    ``string_array`` without ``n`` may have any length >= 1).
     ``double_array`` values come back as float numpy arrays of shape (n,).
     """
     kind = spec.kind
@@ -126,7 +127,8 @@ def check_value(spec, value, n=None):
             fail()
         return value
     if kind == 'string_array':
-        if (not isinstance(value, (list, tuple)) or len(value) != n
+        n = n if n is not None else (len(value) if isinstance(value, (list, tuple)) else 0)
+        if (not isinstance(value, (list, tuple)) or not value or len(value) != n
                 or not all(isinstance(v, str) and v for v in value) or len(set(value)) != n):
             fail()
         return list(value)

@@ -1,0 +1,57 @@
+"""The ``/effort_controller/commands`` message: torques u(k), the sample they answer, the sender.
+
+Still a plain ros2_control forward command: ``data`` is exactly the n joint
+torques [N m] in joint order, ``layout.data_offset`` = 0, so a
+``forward_command_controller`` reads it as is.  The lockstep protocol adds
+labels to ``layout.dim`` (a forward controller ignores the layout)::
+
+    dim[0].label = 'torque'                   size = stride = n
+    dim[1].label = 'stamp_ns=<int>'           size = stride = 0
+                   the header stamp of the /joint_states sample k answered
+    dim[2].label = 'source=<text>'            size = stride = 0
+                   the sender (node name and a per-process session id)
+
+A command without the stamp label is *unstamped*: the simulator does not
+step on it (see ``puma_sim.node``).
+"""
+
+import os
+import time
+
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+
+STAMP_PREFIX = 'stamp_ns='
+SOURCE_PREFIX = 'source='
+
+
+def session_source(node_name):
+    """A sender id unique per process start: ``<node>/<pid>-<start ns>``."""
+    return f'{node_name}/{os.getpid()}-{time.monotonic_ns()}'
+
+
+def encode_command(torques, stamp_ns, source):
+    """The command answering the state stamped ``stamp_ns``, sent by ``source``."""
+    data = [float(x) for x in torques]
+    msg = Float64MultiArray(data=data)
+    msg.layout.dim = [
+        MultiArrayDimension(label='torque', size=len(data), stride=len(data)),
+        MultiArrayDimension(label=f'{STAMP_PREFIX}{int(stamp_ns)}', size=0, stride=0),
+        MultiArrayDimension(label=f'{SOURCE_PREFIX}{source}', size=0, stride=0)]
+    return msg
+
+
+def command_header(msg):
+    """``(stamp_ns or None, source or None)`` of a command; None where a label is
+    missing or does not parse (also for any data_offset but 0)."""
+    stamp = source = None
+    if msg.layout.data_offset != 0:
+        return None, None
+    for dim in msg.layout.dim:
+        label = dim.label
+        if label.startswith(STAMP_PREFIX) and stamp is None:
+            text = label[len(STAMP_PREFIX):]
+            if text.isdigit() and len(text) < 20:
+                stamp = int(text)
+        elif label.startswith(SOURCE_PREFIX) and source is None:
+            source = label[len(SOURCE_PREFIX):] or None
+    return stamp, source

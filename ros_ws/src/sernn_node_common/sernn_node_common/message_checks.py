@@ -1,0 +1,194 @@
+"""Validation of every incoming message against the configured joint set, in one place.
+
+Plain Python and numpy (no rclpy): each ``*_problem`` function returns None
+for a message a node may use, else the *cause* (a short key such as
+``'joint_names'``, ``'size_velocity'``, ``'non_finite'``,
+``'bound_velocity'``), which the node counts in :class:`Rejections` and
+reports in ``/diagnostics`` as ``rejected_<input>.<cause>``.  Nothing of a
+message touches a node's state before its check passed, and no node sizes
+itself from a message: the joint set (names, hence n) is a parameter.
+
+Stamps are judged by :class:`StampOrder` (one rule set for states at the
+identifier and the controller, commands at the simulator): see its
+docstring for the rules of duplicate, old, future and restarted stamps.
+"""
+
+import numpy as np
+
+from .weight_snapshot import SnapshotError, decode_snapshot
+
+#: Relative slack on a bound that the sender itself enforces (saturated torques).
+BOUND_SLACK = 1e-9
+#: A stream with no accepted message for this many wall seconds may restart (StampOrder).
+QUIET_S = 1.0
+#: A stamp more than this many seconds (sim time) after the last accepted is 'future'.
+FUTURE_WINDOW_S = 1.0
+#: Lockstep: a state waiting for its command is published again this often [wall s].
+RESEND_PERIOD_S = 0.5
+#: A command above this times the torque limit is implausible (rejected, not saturated).
+PLAUSIBLE_TORQUE_RATIO = 10.0
+#: Realtime: a command answering a state older than this many samples is 'old'.
+MAX_LATE_SAMPLES = 10
+
+
+class Rejections:
+    """Counts of rejected messages per ``(input, cause)``; ``as_values()`` for diagnostics."""
+
+    def __init__(self):
+        self.counts = {}
+
+    def reject(self, what, cause):
+        """Count one rejected ``what`` (e.g. ``'states'``) for ``cause``; return the key."""
+        key = f'rejected_{what}.{cause}'
+        self.counts[key] = self.counts.get(key, 0) + 1
+        return key
+
+    def total(self, what=None):
+        """All rejections, or those of one input."""
+        prefix = f'rejected_{what}.' if what else 'rejected_'
+        return sum(v for k, v in self.counts.items() if k.startswith(prefix))
+
+    def as_values(self):
+        """``{key: count}`` sorted by key (diagnostic key-values)."""
+        return dict(sorted(self.counts.items()))
+
+
+def _array(values):
+    try:
+        return np.asarray(values, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        return None
+
+
+def joint_state_problem(msg, joint_names, bounds, required=('velocity',)):
+    """Cause why a ``sensor_msgs/JointState`` is unusable, or None.
+
+    Parameters
+    ----------
+    joint_names : list of str
+        The configured joint set: ``msg.name`` must equal it (same order).
+    bounds : dict
+        ``{field: bound}`` for ``velocity``, ``position``, ``effort``: each
+        value must satisfy ``|x| <= bound`` (None: finite only).
+    required : tuple
+        Fields that must hold one value per joint; the other fields of
+        ``bounds`` must be empty or hold one value per joint.
+    """
+    n = len(joint_names)
+    if list(msg.name) != list(joint_names):
+        return 'joint_names'
+    for field in ('velocity', 'position', 'effort'):
+        values = _array(getattr(msg, field))
+        if values is None:
+            return f'size_{field}'
+        if values.size == 0 and field not in required:
+            continue
+        if values.size != n:
+            return f'size_{field}'
+        if not np.all(np.isfinite(values)):
+            return 'non_finite'
+        bound = bounds.get(field)
+        if bound is not None and np.max(np.abs(values)) > bound * (1 + BOUND_SLACK):
+            return f'bound_{field}'
+    return None
+
+
+def command_problem(data, n, torque_limit, plausible_ratio):
+    """Cause why command torques ``data`` are unusable, or None.
+
+    ``|u_j| > plausible_ratio * torque_limit_j`` is implausible (rejected);
+    below that the simulator saturates to the limit as an actuator does.
+    """
+    values = _array(data)
+    if values is None or values.size != n:
+        return 'size'
+    if not np.all(np.isfinite(values)):
+        return 'non_finite'
+    if np.any(np.abs(values) > plausible_ratio * np.asarray(torque_limit, dtype=float)):
+        return 'bound'
+    return None
+
+
+#: Blocks a controller needs, with their shapes for P outputs and M inputs (eq. 7.2).
+REQUIRED_BLOCKS = {'A': ('P', 'P'), 'B': ('M', 'P'), 'C': ('P', 'P'), 'E_o': ('P', 1)}
+
+
+def snapshot_problem(msg, n_outputs, n_inputs, weight_bound=None):
+    """``(snapshot, None)`` for a usable ``/sernn/weights`` message, else ``(None, cause)``.
+
+    Checks the layout (:func:`decode_snapshot`), duplicate block labels, the
+    required blocks and their dimensions for ``n_outputs`` = P and
+    ``n_inputs`` = M (:data:`REQUIRED_BLOCKS`), an optional ``scales`` block
+    (one column per signal, see :func:`scales_problem`), and
+    ``|w| <= weight_bound`` on A, B, C when given.
+    """
+    labels = [dim.label for dim in msg.layout.dim]
+    if len(set(labels)) != len(labels):
+        return None, 'duplicate_block'
+    try:
+        snapshot = decode_snapshot(msg)
+    except SnapshotError:
+        return None, 'layout'
+    sizes = {'P': n_outputs, 'M': n_inputs, 1: 1}
+    for name, (rows, cols) in REQUIRED_BLOCKS.items():
+        if name not in snapshot.matrices:
+            return None, 'missing_block'
+        if snapshot[name].shape != (sizes[rows], sizes[cols]):
+            return None, 'block_shape'
+        if weight_bound is not None and name != 'E_o' \
+                and np.max(np.abs(snapshot[name])) > weight_bound:
+            return None, 'bound_weights'
+    if 'scales' in snapshot.matrices and scales_problem(snapshot['scales'], n_outputs,
+                                                        n_inputs):
+        return None, 'block_shape'
+    return snapshot, None
+
+
+def scales_problem(block, n_outputs, n_inputs):
+    """True if a ``scales`` block is not n_outputs + n_inputs positive finite values."""
+    values = np.asarray(block, dtype=float).reshape(-1)
+    return values.size != n_outputs + n_inputs or not np.all(values > 0)
+
+
+class StampOrder:
+    """The stamp rules of one input stream (integer ns stamps).
+
+    :meth:`classify` returns what a stamp is, relative to the last accepted one:
+
+    ``'first'``   nothing accepted yet: accepted (a node joining a running loop);
+    ``'next'``    newer, at most ``future_ns`` ahead: accepted;
+    ``'duplicate'`` equal to the last accepted: not used again (counted);
+    ``'old'``     older than the last accepted: rejected (counted);
+    ``'future'``  more than ``future_ns`` ahead: rejected (counted);
+    ``'restart'`` not ``'next'``/``'duplicate'`` while the stream has been quiet
+                  for ``quiet_ns`` (no accepted stamp for that long, by the
+                  caller's wall clock): the source restarted (a sim again at
+                  stamp 0) or the first stamp was a stray one; accepted as a
+                  new start (counted).  A stray message inside a running
+                  stream is never taken for a restart.
+
+    :meth:`accept` records an accepted stamp and its wall time.
+    """
+
+    def __init__(self, future_ns, quiet_ns):
+        self.future_ns = int(future_ns)
+        self.quiet_ns = int(quiet_ns)
+        self.last = None
+        self.last_wall = None
+
+    def classify(self, stamp_ns, wall_ns):
+        """One of 'first', 'next', 'duplicate', 'old', 'future', 'restart'."""
+        if self.last is None:
+            return 'first'
+        if stamp_ns == self.last:
+            return 'duplicate'
+        if self.last < stamp_ns <= self.last + self.future_ns:
+            return 'next'
+        if wall_ns - self.last_wall >= self.quiet_ns:
+            return 'restart'
+        return 'old' if stamp_ns < self.last else 'future'
+
+    def accept(self, stamp_ns, wall_ns):
+        """Record ``stamp_ns`` as the last accepted stamp, at wall time ``wall_ns``."""
+        self.last = int(stamp_ns)
+        self.last_wall = int(wall_ns)
