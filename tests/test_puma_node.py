@@ -23,15 +23,18 @@ from std_msgs.msg import Float64MultiArray
 
 from puma_sim.simulator import ArmSimulator, SimulatorConfig
 from ros_harness import wait_for
+from sernn_node_common.command import encode_command
+from sernn_node_common.stamps import stamp_to_ns
 
 STARTUP = 30.0          # discovery and process start on a loaded machine [s]
 
 
 class LockstepController:
-    """Answers each /joint_states message with the next torque of a sequence.
+    """Answers each /joint_states sample k (once, by stamp) with ``replies[k]``.
 
-    ``replies[k]`` is the Float64MultiArray data sent in response to state k
-    (a list, possibly malformed).
+    ``replies[k]``: the torques sent in response to state k, stamped with it
+    (:func:`sernn_node_common.command.encode_command`), or a tuple of such
+    lists sent one after another (malformed ones first, say).
     """
 
     def __init__(self, test_node, replies):
@@ -42,11 +45,16 @@ class LockstepController:
         test_node.node.create_subscription(JointState, '/joint_states', self._on_state, 1000)
 
     def _on_state(self, msg):
+        stamp = stamp_to_ns(msg.header.stamp)
         with self._lock:
-            k = len(self.states)
+            if any(stamp_to_ns(s.header.stamp) == stamp for s in self.states):
+                return          # the sim resends a state whose command it rejected
             self.states.append(msg)
+        k = stamp // 10**7
         if k < len(self.replies):
-            self.publisher.publish(Float64MultiArray(data=self.replies[k]))
+            reply = self.replies[k]
+            for data in (reply if isinstance(reply, tuple) else (reply,)):
+                self.publisher.publish(encode_command(data, stamp, 'test'))
 
     def received(self):
         with self._lock:
@@ -120,20 +128,25 @@ def test_lockstep_noisy_runs_with_fixed_seed_are_identical(launch, test_node):
     assert np.std(a - core_velocities(dict(params, velocity_noise_variance=0.0), torques)) > 0.05
 
 
-def test_malformed_commands_rejected_counted_and_last_valid_held(launch, test_node):
+def test_malformed_and_unstamped_commands_never_step_the_sim_and_are_counted(launch, test_node):
     params = dict(BASE, duration=0.2)
     torques = torque_sequence(20)
     replies = torques.tolist()
-    held = torques.copy()
-    bad = {3: [1.0, 2.0], 7: [np.nan, 0.0, 0.0], 8: [0.0, np.inf, 0.0], 12: []}
+    bad = {3: [1.0, 2.0], 7: [np.nan, 0.0, 0.0], 8: [0.0, np.inf, 0.0], 12: [],
+           14: [1e4, 0.0, 0.0]}
     for k, reply in bad.items():
-        replies[k] = reply
-        held[k] = held[k - 1]           # the sim holds the last valid command
+        replies[k] = (reply, replies[k])      # the bad one first, then the good one
+    unstamped = test_node.publisher('/effort_controller/commands', Float64MultiArray)
+    unstamped.publish(Float64MultiArray(data=[1.0, 2.0, 3.0]))   # before state 0
     states, diags = run_lockstep(launch, test_node, params, replies)
     received = np.array([s.velocity for s in states])
-    assert np.array_equal(received, core_velocities(params, held))
-    assert diags[-1]['rejected_commands'] == str(len(bad))
-    np.testing.assert_array_equal(states[8].effort, torques[6])     # held over k = 7
+    # the rejected commands never stepped the sim: the good torques did, each once
+    assert np.array_equal(received, core_velocities(params, torques))
+    final = diags[-1]
+    assert final['rejected_commands.size'] == '2'
+    assert final['rejected_commands.non_finite'] == '2'
+    assert final['rejected_commands.bound'] == '1'       # 1e4 > 10 x 97.6 N m
+    assert int(final['rejected_commands']) >= len(bad)
 
 
 @pytest.mark.parametrize('safe_stop', ['brake', 'zero_torque'])
@@ -148,8 +161,9 @@ def test_realtime_silent_controller_leads_to_safe_stop(launch, test_node, safe_s
     sending = {'on': True, 'sent': 0}
 
     def send():
-        if sending['on']:
-            publisher.publish(Float64MultiArray(data=[1.0, 2.0, 0.5]))   # it falls
+        if sending['on'] and truth.messages:
+            stamp = stamp_to_ns(truth.messages[-1].header.stamp)
+            publisher.publish(encode_command([1.0, 2.0, 0.5], stamp, 'test'))   # it falls
             sending['sent'] += 1
 
     timer = test_node.node.create_timer(0.01, send)
