@@ -75,14 +75,25 @@ def test_identifier_skips_bad_measurements_keeps_weights_and_reports(launch, tes
     for msg in bad:
         publisher.publish(msg)
     publisher.publish(state(7, [0.3, -0.1, 0.02]))
-    weights.wait_for_count(4, timeout=10.0)
-    # One snapshot per accepted sample only; the next one is computed from sample 7.
-    stamps = [decode_snapshot(m).stamp_ns for m in weights.messages]
-    assert stamps == [0, TS_NS, 2 * TS_NS, 7 * TS_NS]
-    after = decode_snapshot(weights.messages[-1])
-    assert after.sample == before.sample + 1
-    wait_for(reported(diagnostics, clock, 'sernn_ident', 'rejected_measurements', '4'),
-             timeout=15.0, interval=0.05, what='4 rejected measurements reported')
+    weights.wait_for_count(8, timeout=10.0)
+    # Each rejected sample still gets a snapshot (nothing waits for it): the kept
+    # weights, flagged; the next update is computed from sample 7.
+    snapshots = [decode_snapshot(m) for m in weights.messages]
+    assert [s.stamp_ns for s in snapshots] == [k * TS_NS for k in range(8)]
+    for flagged in snapshots[3:7]:
+        assert flagged['measurement_rejected'].ravel().tolist() == [1.0]
+        for name in ('A', 'B', 'C'):
+            np.testing.assert_array_equal(flagged[name], before[name])
+    after = snapshots[7]
+    assert 'measurement_rejected' not in after.matrices
+    assert not np.array_equal(after['A'], before['A'])
+    for key, count in (('rejected_measurements', '4'),
+                       ('rejected_measurements.non_finite', '2'),
+                       ('rejected_measurements.size_velocity', '1'),
+                       ('rejected_measurements.bound_velocity', '1'),
+                       ('flagged_snapshots', '4')):
+        wait_for(reported(diagnostics, clock, 'sernn_ident', key, count),
+                 timeout=15.0, interval=0.05, what=f'{key} = {count} reported')
     assert ident.running()
 
 
@@ -114,7 +125,7 @@ def test_controller_waits_for_the_snapshot_of_its_own_sample(launch, test_node):
     snapshots.publish(bad)
     # Both snapshots were taken (the malformed one, sent last, is reported) and still
     # no command: the controller waits for the snapshot stamped like state 0.
-    wait_for(reported(diagnostics, clock, 'loq_controller', 'rejected_snapshots', '1'),
+    wait_for(reported(diagnostics, clock, 'loq_controller', 'rejected_snapshots.layout', '1'),
              timeout=15.0, interval=0.05, what='the malformed snapshot reported')
     assert len(commands) == 0
     snapshots.publish(encode_snapshot(0, 0, {'A': A, 'B': B, 'C': C, 'E_o': E_o}))
@@ -132,7 +143,7 @@ def test_controller_waits_for_the_snapshot_of_its_own_sample(launch, test_node):
     np.testing.assert_array_equal(command, expected)
 
     states.publish(state(1, [np.nan, 0.0, 0.0]))     # rejected, no command for it
-    wait_for(reported(diagnostics, clock, 'loq_controller', 'rejected_states', '1'),
+    wait_for(reported(diagnostics, clock, 'loq_controller', 'rejected_states.non_finite', '1'),
              timeout=15.0, interval=0.05, what='the non-finite state reported')
     assert len(commands) == 1
     assert controller.running()

@@ -295,6 +295,8 @@ class LoqControllerNode(Node):
                   'step_rate_hz': f'{rate:.1f}',
                   'missing_snapshots': self.core.missing_snapshot_count,
                   'non_finite_commands': self.core.nonfinite_count, **self.counts,
+                  'rejected_states': self.rejections.total('states'),
+                  'rejected_snapshots': self.rejections.total('snapshots'),
                   **self.rejections.as_values()}
         status = DiagnosticStatus(name='loq_controller: controller', hardware_id='sernn')
         degraded = self.counts['stale_snapshots'] + self.counts['no_snapshot'] \

@@ -310,6 +310,7 @@ class SernnIdentNode(Node):
         self._rate_start = (now, self.samples)
         status = DiagnosticStatus(name='sernn_ident: identifier', hardware_id='sernn')
         values = {'samples': self.samples, 'rejected_measurements': self.rejected,
+                  'rejected_references': self.rejections.total('references'),
                   **self.rejections.as_values(), 'flagged_snapshots': self.flagged_snapshots,
                   'resent_snapshots': self.resent_snapshots, 'restarts': self.restarts,
                   'missing_references': self.missing_references,
