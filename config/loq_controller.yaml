@@ -24,6 +24,8 @@ loq_controller:
     statistics_file: ''
     # period of /diagnostics [s, node clock: sim time with use_sim_time]
     diagnostics_period: 1.0
+    # a measured velocity beyond this bound [rad/s] is rejected
+    max_abs_velocity: 50.0
     # loq (the LOQ law, eq. 7.4), pd (fixed gains, no model) or computed_torque (oracle: the
     # true arm model)
     mode: loq

@@ -38,3 +38,6 @@ sernn_ident:
     # if set, messages published per topic are written there (JSON) at exit; its folder must
     # exist
     statistics_file: ''
+    # joint names of /joint_states in order (the sim's); they size the network (P = M = their
+    # number); a message with other names is rejected
+    joint_names: [joint_1, joint_2, joint_3]

@@ -382,7 +382,8 @@ class PumaSimNode(Node):
         """Messages published per topic, to ``statistics_file`` (JSON), if set."""
         self.counter.write(self.statistics_file, samples=self.sim.k,
                            rejected_commands=self.rejected_commands,
-                           **self.rejections.as_values())
+                           resent_states=self.resent_states, source_changes=self.source_changes,
+                           late_commands=self.late_commands, **self.rejections.as_values())
 
     def _diag_tick(self):
         # realtime: every period; lockstep: only while the sim makes no progress

@@ -43,6 +43,9 @@ def sim_parameters(scenario, state_readers=2, mode='lockstep'):
     params = _as_ros_values(parameter_specs(arm_model), scenario.sim, ARM_MODELS[arm_model])
     params.update(duration=float(scenario.duration), mode=mode,
                   min_state_subscribers=int(state_readers))
+    if 'joint_names' not in params:
+        spec, = (s for s in parameter_specs(arm_model) if s.name == 'joint_names')
+        params['joint_names'] = list(spec.default)
     return params
 
 
@@ -97,6 +100,10 @@ def write_node_params(scenario, directory, state_readers=2, statistics_dir=None)
         'loq_controller': controller_parameters(scenario, paths['reference'].resolve(),
                                                 paths['puma_sim'].resolve()),
     }
+    # one joint set for all three nodes: the sim's (every message is checked against it)
+    joint_names = list(params['puma_sim']['joint_names'])
+    params['sernn_ident']['joint_names'] = joint_names
+    params['loq_controller']['joint_names'] = joint_names
     params['sernn_ident']['use_sim_time'] = True
     params['loq_controller']['use_sim_time'] = True
     if statistics_dir is not None:

@@ -160,12 +160,13 @@ class StampOrder:
     ``'duplicate'`` equal to the last accepted: not used again (counted);
     ``'old'``     older than the last accepted: rejected (counted);
     ``'future'``  more than ``future_ns`` ahead: rejected (counted);
-    ``'restart'`` not ``'next'``/``'duplicate'`` while the stream has been quiet
+    ``'restart'`` older than the last accepted while the stream has been quiet
                   for ``quiet_ns`` (no accepted stamp for that long, by the
                   caller's wall clock): the source restarted (a sim again at
-                  stamp 0) or the first stamp was a stray one; accepted as a
-                  new start (counted).  A stray message inside a running
-                  stream is never taken for a restart.
+                  stamp 0), or the first stamp was a stray future one;
+                  accepted as a new start (counted).  A stray message inside
+                  a running stream is never taken for a restart, nor is a
+                  future stamp ever.
 
     :meth:`accept` records an accepted stamp and its wall time.
     """
@@ -184,9 +185,9 @@ class StampOrder:
             return 'duplicate'
         if self.last < stamp_ns <= self.last + self.future_ns:
             return 'next'
-        if wall_ns - self.last_wall >= self.quiet_ns:
-            return 'restart'
-        return 'old' if stamp_ns < self.last else 'future'
+        if stamp_ns > self.last:
+            return 'future'
+        return 'restart' if wall_ns - self.last_wall >= self.quiet_ns else 'old'
 
     def accept(self, stamp_ns, wall_ns):
         """Record ``stamp_ns`` as the last accepted stamp, at wall time ``wall_ns``."""
