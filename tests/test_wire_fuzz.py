@@ -169,7 +169,8 @@ def run_fuzzed(launch, test_node, scenario, directory, seed):
     injected = []           # (case, topic, {node: causes})
     for _ in range(ROUNDS):
         # the latest sample the controller answered: identifier and controller have used it
-        latest = max(command_header(m)[0] or 0 for m in commands.messages)
+        latest = max(command_header(m)[0] for m in commands.messages
+                     if (command_header(m)[1] or '').startswith('loq_controller/'))
         old = latest - 5 * 10**7
         cases = [(c, '/joint_states', m, r) for c, m, r in state_cases(rng, latest, old)]
         cases += [(c, '/sernn/weights', m, r) for c, m, r in snapshot_cases(rng, old)]
