@@ -10,6 +10,9 @@ sernn_ident:
     # reading is '{network: single_layer}' (MRLS, gamma_min 0.7): with the pure law it
     # diverged in every run measured (docs/results/chapter7.md).
     preset_overrides: '{network: single_layer, estimator: srls, vff_gamma_min: 0.95, vff_signal: averaged}'
+    scaling: ''                  # '' = the preset's | none | declared | auto (sernn_ident.scaling)
+    output_range: ''             # declared: [[lo, hi], ...] per joint velocity [rad/s], YAML
+    input_range: ''              # declared: [[lo, hi], ...] per joint effort [N m], YAML
     initial_weights: random      # random | zero | I | II | III | IV
     initial_weights_seed: 0
     initial_weights_scale: 0.1

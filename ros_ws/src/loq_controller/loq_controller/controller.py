@@ -19,6 +19,7 @@ import dataclasses
 import numpy as np
 from sernn_ident.activation import Activation
 from sernn_ident.config import check_choices
+from sernn_ident.scaling import snapshot_scales
 
 from .baselines import ComputedTorqueController, PDController
 from .control_law import loq_control, loq_target
@@ -449,6 +450,18 @@ class LoqController:
             s = np.maximum(s, cfg.b_min_singular_ratio * s[0])
             B = (U_ * s) @ Vt
         act = self.activation
+        if cfg.velocity_blend < 1.0:
+            # ydot_hat(k) = yhat(k) + K (ydot(k) - yhat(k)) = ydot(k) - (1 - K) E_o(k)
+            ydot = ydot - (1.0 - cfg.velocity_blend) * E_o
+        scales = snapshot_scales(snapshot)
+        E_m = E_o
+        if scales is not None:
+            # the weights act on scaled signals (sernn_ident.scaling): y_s = (y - o_y) / s_y,
+            # E_s = E_o / s_y, positions / s_y; qd_d goes through the same map
+            s_y, o_y = scales.y_scale, scales.y_offset
+            ydot, E_m = (ydot - o_y) / s_y, E_o / s_y
+            qd_d_next = (qd_d_next - o_y) / s_y
+            Y_next, q_d_next = Y_next / s_y, q_d_next / s_y
         # v_d(k+1) = ginv(ydot_d(k+1))
         v_d_next = act.ginv(qd_d_next)
         if cfg.position_observation == 'ginv':
@@ -456,10 +469,11 @@ class LoqController:
             p_next, p_d_next = act.ginv(Y_next), act.ginv(q_d_next)
         else:
             p_next, p_d_next = Y_next, q_d_next
-        if cfg.velocity_blend < 1.0:
-            # ydot_hat(k) = yhat(k) + K (ydot(k) - yhat(k)) = ydot(k) - (1 - K) E_o(k)
-            ydot = ydot - (1.0 - cfg.velocity_blend) * E_o
-        r = loq_target(A, C, E_o, ydot, v_d_next, p_next, p_d_next, self.rho)
+        r = loq_target(A, C, E_m, ydot, v_d_next, p_next, p_d_next, self.rho)
+        if scales is not None:
+            # B^T u_s = (B / s_u)^T u - B^T (o_u / s_u): solve for u in the user's units
+            r = r + B.T @ (scales.u_offset / scales.u_scale)
+            B = B / scales.u_scale[:, None]
         R = self.R
         if cfg.effort_weight == 'relative':
             # R_eff = diag(R_j (B Q B^T)_jj)

@@ -41,17 +41,24 @@ def build_identifier(scenario):
     Returns
     -------
     sernn_ident.network.SingleLayerSERNN
+        behind a :class:`sernn_ident.scaling.ScaledIdentifier` when the
+        identifier scales its signals (order 1: the LOQ law needs eq. 7.2).
     """
     from sernn_ident.config import load_preset
     from sernn_ident.network import SingleLayerSERNN
+    from sernn_ident.scaling import ScaledIdentifier
     from sernn_ident.weights import initial_weights
 
     ident = scenario.identifier
     cfg = load_preset(ident['preset']).replace(**ident['overrides'])
+    if cfg.order_y != 1 or cfg.order_u != 1:
+        raise ValueError(f'order_y={cfg.order_y}, order_u={cfg.order_u} is not allowed in the '
+                         'closed loop; expected 1, 1 (the LOQ law needs eq. 7.2)')
     n = len(scenario.controller['q0'])
     init = initial_weights(ident['initial_weights'], n, seed=scenario.seed,
                            scale=ident['initial_weights_scale'])
-    return SingleLayerSERNN(n_outputs=n, n_inputs=n, config=cfg, initial_weights=init)
+    net = SingleLayerSERNN(n_outputs=n, n_inputs=n, config=cfg, initial_weights=init)
+    return net if cfg.scaling == 'none' else ScaledIdentifier(net, cfg, n, n)
 
 
 def build_controller(scenario, model):
@@ -149,6 +156,7 @@ def run(scenario, progress=None):
         weights = net.weights
         snapshot = {'A': weights['A'], 'B': weights['B'], 'C': weights['C'],
                     'E_o': net.prediction_error.copy()}
+        snapshot.update(getattr(net, 'signal_scales', lambda: None)() or {})
         u = ctrl.compute(k, y, snapshot, position_k=sim.measured_position)
         info = ctrl.last
         log['Y'][k], log['q_d'][k], log['qd_d'][k] = info['Y'], info['q_d'], info['qd_d']

@@ -24,6 +24,7 @@ _CHOICES = {
     'vff_rule': ('figures', 'pseudocode', 'change'),
     'mrls_q_reset': ('none', 'seed', 'zero'),
     'vff_signal': ('measured', 'averaged'),
+    'scaling': ('none', 'declared', 'auto'),
 }
 
 
@@ -90,6 +91,21 @@ class IdentifierConfig:
         Hidden teaching signal clipped to ``+-teaching_clip * b`` (0 < . < 1).
     trace_max, trace_min : float or None
         *Extension*: bounds on trace(P_j) (rescale P_j into the band); None = off.
+    scaling : str
+        *Extension* (:mod:`sernn_ident.scaling`): per-channel affine map of the
+        signals into the activation's linear range: ``none`` (thesis),
+        ``declared`` (from ``output_range``/``input_range``) or ``auto``
+        (robust statistics of the first ``scaling_warmup`` samples, then frozen).
+    output_range, input_range : list of [lo, hi] or None
+        ``declared``: range of each output / input channel in the user's units
+        (None: that side unscaled).
+    scaling_target : float
+        The declared or measured range maps onto ``+-scaling_target``.
+    scaling_warmup : int
+        ``auto``: samples of the warm-up window.
+    order_y, order_u : int
+        *Extension*: tapped delays at the network input: ``n_y`` outputs
+        y(k)..y(k-n_y+1) and ``n_u`` inputs u(k)..u(k-n_u+1) (thesis: 1, 1).
     """
 
     network: str = 'two_layer'
@@ -116,6 +132,13 @@ class IdentifierConfig:
     teaching_clip: float = 0.99
     trace_max: object = None
     trace_min: object = None
+    scaling: str = 'none'
+    output_range: object = None
+    input_range: object = None
+    scaling_target: float = 1.0
+    scaling_warmup: int = 100
+    order_y: int = 1
+    order_u: int = 1
 
     def __post_init__(self):
         self.validate()
@@ -154,6 +177,19 @@ class IdentifierConfig:
         check('teaching_clip', lambda v: is_num(v) and 0 < v < 1, 'a number in (0, 1)')
         check('trace_max', lambda v: v is None or (is_num(v) and v > 0), 'null or a number > 0')
         check('trace_min', lambda v: v is None or (is_num(v) and v > 0), 'null or a number > 0')
+        check('scaling_target', lambda v: is_num(v) and v > 0, 'a number > 0')
+        for key in ('scaling_warmup', 'order_y', 'order_u'):
+            check(key, lambda v: isinstance(v, int) and not isinstance(v, bool) and v >= 1,
+                  'an integer >= 1')
+        for key in ('output_range', 'input_range'):
+            check(key, lambda v: v is None or (isinstance(v, (list, tuple)) and all(
+                isinstance(r, (list, tuple)) and len(r) == 2 and all(is_num(x) for x in r)
+                and abs(r[0]) < 1e300 and abs(r[1]) < 1e300 and r[1] > r[0] for r in v)),
+                  'null or a list of [lo, hi] per channel with lo < hi, finite')
+        if self.scaling == 'declared' and self.output_range is None \
+                and self.input_range is None:
+            raise ValueError("scaling='declared' is not allowed without output_range or "
+                             'input_range; expected a list of [lo, hi] per channel')
         if self.trace_max is not None and self.trace_min is not None \
                 and self.trace_min >= self.trace_max:
             raise ValueError(f'trace_min={self.trace_min!r} is not allowed; expected a number '

@@ -511,8 +511,16 @@ def build_network(n_outputs, n_inputs, config=None, initial_weights=None):
     Returns
     -------
     SingleLayerSERNN, TwoLayerSERNN or ConventionalRNN
+        or, with signal scaling or tapped delays (``config.scaling`` not
+        ``none``, ``order_y`` or ``order_u`` above 1), that network behind a
+        :class:`sernn_ident.scaling.ScaledIdentifier` (same online API).
     """
     cfg = config if config is not None else IdentifierConfig()
     if isinstance(cfg, dict):
         cfg = IdentifierConfig.from_dict(cfg)
-    return _NETWORKS[cfg.network](n_outputs, n_inputs, cfg, initial_weights)
+    if cfg.scaling == 'none' and cfg.order_y == 1 and cfg.order_u == 1:
+        return _NETWORKS[cfg.network](n_outputs, n_inputs, cfg, initial_weights)
+    from sernn_ident.scaling import ScaledIdentifier
+    n_net_inputs = int(n_inputs) * cfg.order_u + int(n_outputs) * (cfg.order_y - 1)
+    net = _NETWORKS[cfg.network](n_outputs, n_net_inputs, cfg, initial_weights)
+    return ScaledIdentifier(net, cfg, n_outputs, n_inputs)

@@ -53,6 +53,16 @@ PARAMETERS = (
     ParameterSpec('preset_overrides', '{network: single_layer}',
                   'options that replace the preset\'s, as a YAML mapping in a string, e.g. '
                   '"{network: single_layer, estimator: srls}"'),
+    ParameterSpec('scaling', '',
+                  "signal scaling (sernn_ident.scaling): '' keeps the preset's, none, declared "
+                  '(from output_range, input_range) or auto', choices=('', 'none', 'declared',
+                                                                       'auto')),
+    ParameterSpec('output_range', '',
+                  'scaling declared: [lo, hi] per joint velocity [rad/s], YAML, e.g. '
+                  '"[[-5, 5], [-5, 5], [-5, 5]]"; \'\' keeps the preset\'s'),
+    ParameterSpec('input_range', '',
+                  'scaling declared: [lo, hi] per joint effort [N m], YAML; \'\' keeps the '
+                  "preset's"),
     ParameterSpec('initial_weights', 'random',
                   'initial weights: random (scale * N(0, 1) for A, B, C in that order, from '
                   'initial_weights_seed), zero, or the fixed sets I, II, III, or IV (random '
@@ -103,11 +113,16 @@ class SernnIdentNode(Node):
             overrides = yaml.safe_load(self.params['preset_overrides']) or {}
             if not isinstance(overrides, dict):
                 raise ValueError('expected a YAML mapping')
+            for key in ('scaling', 'output_range', 'input_range'):
+                if self.params[key]:
+                    overrides[key] = yaml.safe_load(self.params[key])
             self.config = self.config.replace(**overrides)
         except (ValueError, yaml.YAMLError) as error:
             raise ParameterError(
-                f"parameter 'preset_overrides' = {self.params['preset_overrides']!r} is "
-                f'invalid: {error}') from None
+                f"parameter 'preset_overrides' = {self.params['preset_overrides']!r} (with "
+                f"scaling {self.params['scaling']!r}, output_range "
+                f"{self.params['output_range']!r}, input_range {self.params['input_range']!r}) "
+                f'is invalid: {error}') from None
         self.net = None              # built on the first valid message (sizes from it)
         self.joint_names = None
         self.previous_effort = None  # u(k-1) of the last accepted sample
@@ -270,6 +285,7 @@ class SernnIdentNode(Node):
             self.errors.append(float(np.sqrt(np.mean(self.net.prediction_error ** 2))))
             del self.errors[:-self.params['error_window']]
         matrices = dict(self.net.weights, E_o=self.net.prediction_error)
+        matrices.update(getattr(self.net, 'signal_scales', lambda: None)() or {})
         for layer, gamma in self.net.forgetting.items():
             matrices[f'forgetting_{layer}'] = np.ravel(gamma)
         for layer, trace in self.net.covariance_trace.items():

@@ -115,3 +115,25 @@ def score(run):
                 diverged_at=run['diverged_at'], covariance_windup=bool(windup), layers=layers,
                 clip_count=int(run['clip_count']),
                 time_per_sample_s=float(np.nanmedian(run['step_time'])))
+
+
+def nrmse(run, fraction=SS_FRACTION):
+    """One-step NRMSE over the last ``fraction`` of the samples, in the user's units.
+
+    ``sqrt(mean_k,j e_j(k)^2) / sqrt(mean_j var_k y_j)`` over those samples
+    (RMS error over the outputs' RMS deviation; 1 = predicting the window's
+    mean); rows with a NaN error (none predicted) are left out; ``inf`` if
+    the run diverged or nothing was predicted.
+    """
+    err, y = run['error'], run['y']
+    n = err.shape[0]
+    k0 = int(np.floor(n * (1 - fraction)))
+    if run['diverged_at'] is not None:
+        return float('inf')
+    e, yy = err[k0:], y[k0:]
+    ok = np.all(np.isfinite(e), axis=1)
+    if not np.any(ok):
+        return float('inf')
+    spread = np.sqrt(np.mean(np.var(yy[ok], axis=0)))
+    rms = np.sqrt(np.mean(e[ok] ** 2))
+    return float(rms / spread) if spread > 0 else float('inf')
