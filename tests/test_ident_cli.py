@@ -33,7 +33,7 @@ def test_identify_cli_reports_missing_column(tmp_path, capsys):
     path.write_text('a,b\n1,2\n')
     assert main(['--csv', str(path), '--inputs', 'u1', '--outputs', 'b', '--out',
                  str(tmp_path / 'o')]) == 2
-    assert "columns ['u1'] not found" in capsys.readouterr().err
+    assert "column 'u1' not found" in capsys.readouterr().err
 
 
 def test_score_flags_divergence_and_success():

@@ -69,13 +69,13 @@ def pendulum(seed, n):
     """Damped pendulum driven by a torque; output the angle [rad] (Ts = 0.05 s).
 
     ``m l^2 theta'' = tau - d theta' - m g l sin(theta)`` with m = 1 kg,
-    l = 0.5 m, d = 0.1 N m s; tau [N m]: random steps in [-6, 6] held 20
-    samples, plus noise; angle noise 0.005 rad. Large swings (sin strongly
-    nonlinear).
+    l = 0.5 m, d = 0.5 N m s; tau [N m]: random steps in [-3.5, 3.5] held 20
+    samples (m g l = 4.9 N m: swings up to about 90 degrees, where sin is
+    strongly nonlinear), plus noise N(0, 0.3^2); angle noise 0.005 rad.
     """
     rng = np.random.default_rng(seed)
-    m, length, d, g, ts = 1.0, 0.5, 0.1, 9.81, 0.05
-    tau = _steps(rng, n, 20, -6.0, 6.0) + 0.3 * rng.standard_normal((n, 1))
+    m, length, d, g, ts = 1.0, 0.5, 0.5, 9.81, 0.05
+    tau = _steps(rng, n, 20, -3.5, 3.5) + 0.3 * rng.standard_normal((n, 1))
 
     def f(x, u):
         return np.array([x[1], (u - d * x[1] - m * g * length * np.sin(x[0]))
