@@ -436,7 +436,11 @@ def main(argv=None):
     vp.add_argument('--out', default=None)
     tp = sub.add_parser('timing', help='median time per online step')
     tp.add_argument('--steps', type=int, default=10000)
+    from sernn_ident import suite_bench
+    suite_bench.add_parser(sub)
     args = parser.parse_args(argv)
+    if args.cmd == 'suite':
+        return args.func(args)
     if args.cmd == 'reproduce':
         return reproduce(args)
     if args.cmd == 'sensitivity':
