@@ -44,3 +44,26 @@ def test_score_flags_divergence_and_success():
     bad_y[200:] = np.nan                                 # measurement stream breaks
     bad = score(run_online(build_network(1, 1, load_preset('recommended'), 'I'), u, bad_y))
     assert bad['diverged_at'] == 200 and not bad['identifiable'] and not bad['success']
+
+
+def test_identify_cli_reports_baselines_scored_like_the_sernn(tmp_path, capsys):
+    """Persistence NRMSE against numpy on the same window; the verdict follows the numbers."""
+    u, y = benchmark_data(2, 300)
+    y = 1e3 * y + 40.0                                   # in its own units, far outside +-3
+    path = tmp_path / 'run.csv'
+    np.savetxt(path, np.c_[u, y], delimiter=',', header='u1,y1', comments='')
+    out = tmp_path / 'out'
+    assert main(['--csv', str(path), '--inputs', 'u1', '--outputs', 'y1', '--out', str(out),
+                 '--no-plot', '--order', '1']) == 0
+    text = capsys.readouterr().out
+    summary = json.loads((out / 'summary.json').read_text())
+    k0 = int(np.floor(300 * 0.7))
+    e = y[k0:, 0] - y[k0 - 1:-1, 0]                       # yhat(k) = y(k-1)
+    expected = np.sqrt(np.mean(e ** 2)) / np.std(y[k0:, 0])
+    persistence = summary['baselines']['persistence']['nrmse_last_30pct']
+    assert abs(persistence - expected) < 1e-12 * expected
+    arx = summary['baselines']['arx_rls']['nrmse_last_30pct']
+    mine = summary['nrmse_last_30pct']
+    assert summary['beats_baselines'] == (mine < min(arx, expected))
+    assert ('beats both baselines' in text) == summary['beats_baselines']
+    assert summary['scaling']['mode'] == load_preset('recommended').scaling

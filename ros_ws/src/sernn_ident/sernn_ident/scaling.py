@@ -203,10 +203,13 @@ class ScaledIdentifier:
         ys = sc.scale_y(y)
         kw = {k: (sc.scale_y(v) if k in ('y_nn', 'y_des') else sc.scale_u(v))
               for k, v in extra.items() if v is not None}
+        first = self._y_taps is None
         self.net.update(ys, **kw)
-        # E_o(k) in user units
-        self.prediction_error = sc.y_scale * self.net.prediction_error
-        if self._y_taps is None:
+        # E_o(k) in user units (a model without E_o, e.g. ArxRls: y(k) - yhat(k))
+        inner = getattr(self.net, 'prediction_error', None)
+        self.prediction_error = sc.y_scale * inner if inner is not None else (
+            np.zeros(self.P) if first else y - self._yhat_next)
+        if first:
             self._y_taps = np.tile(ys, (self.order_y, 1))
         else:
             self._y_taps = np.roll(self._y_taps, 1, axis=0)
@@ -242,7 +245,7 @@ class ScaledIdentifier:
             error = self.prediction_error
             for y_k, extra_k, u_k in self.warmup:
                 self._update_scaled(y_k, extra_k)
-                pred = self._predict_scaled(u_k)
+                pred = self._yhat_next = self._predict_scaled(u_k)
             self.prediction_error = error
             self.warmup = None
             self._yhat_next = pred

@@ -23,7 +23,8 @@ factors gamma_j) and ``covariance_trace_<layer>`` (trace P_j) as column
 blocks, for logging; consumers look blocks up by label and ignore the rest.
 
 Optional signal-scaling blocks (:mod:`sernn_ident.scaling`; only when the
-identifier scales its signals, absent with ``scaling: none``): ``y_offset``,
+identifier scales its signals, absent with ``scaling: none`` and during the
+``auto`` warm-up): ``y_offset``,
 ``y_scale`` (P x 1) and ``u_offset``, ``u_scale`` (M x 1). Then ``A``, ``B``,
 ``C`` act on the scaled signals ``y_s = (y - y_offset) / y_scale``,
 ``u_s = (u - u_offset) / u_scale``, ``E_s = E_o / y_scale``, while ``E_o``
