@@ -36,7 +36,7 @@ def test_unit_scales_are_bit_identical_to_the_bare_network():
     u, y = SYSTEMS['plant1'](0, 400)
     base = load_preset('recommended').replace(scaling='none')
     bare = run_online(build_network(1, 1, base, np.random.default_rng(3)), u, y)
-    unit = base.replace(scaling='declared', output_range=[[-1.0, 1.0]],
+    unit = base.replace(scaling='declared', scaling_target=1.0, output_range=[[-1.0, 1.0]],
                         input_range=[[-1.0, 1.0]])
     net = build_network(1, 1, unit, np.random.default_rng(3))
     assert isinstance(net, ScaledIdentifier)

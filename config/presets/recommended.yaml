@@ -11,7 +11,13 @@
 #     measurably helps (ablation: reset 0 loses plants 2 and 4 runs);
 #   - a damped (Tikhonov, delta = 0.03) hidden teaching-signal solve instead of
 #     the plain pseudo-inverse: B is ill-conditioned early, the undamped solve
-#     clips and wrecks plant 4 (success 0.30 -> 1.00 on the selection seeds).
+#     clips and wrecks plant 4 (success 0.30 -> 1.00 on the selection seeds);
+#   - signal scaling auto (sernn_ident.scaling: median and 2-98 % half range of
+#     the first 200 samples mapped onto +-0.5, then frozen): the same error at
+#     any units and offsets (`sernn-bench suite`); on the selection seeds the
+#     thesis plants stay 100/100, where target 1.0 / warm-up 100 gave plant 4
+#     17/20 and plant 5 15/20, target 0.5 / warm-up 100 plant 4 17/20, warm-up
+#     50 plant 5 0/20. sernn-identify caps the warm-up at 20 % of the rows.
 network: two_layer
 n_hidden: null
 activation_a: 1.0
@@ -35,3 +41,10 @@ teaching_damping: 0.03
 teaching_clip: 0.99
 trace_max: null
 trace_min: null
+scaling: auto
+output_range: null
+input_range: null
+scaling_target: 0.5
+scaling_warmup: 200
+order_y: 1
+order_u: 1

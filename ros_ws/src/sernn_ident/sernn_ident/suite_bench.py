@@ -7,8 +7,9 @@ with its defaults (preset ``recommended``, weight set I, ``--order auto``);
 persistence and ARX-RLS of the same order and forgetting run on the same
 rows (:func:`sernn_ident.identify_cli.baselines`). The table gives the
 one-step NRMSE over the last 30 % (mean over the seeds), the clip count and
-the same preset with ``scaling: none`` for contrast, and says plainly where
-the default does not beat both baselines.
+the same preset with ``scaling: none`` and the best ARX-RLS over orders
+1-4 for contrast, and says plainly where the default does not beat both
+baselines (persistence and ARX-RLS of its own order, the issue's criterion).
 """
 
 import time
@@ -19,7 +20,8 @@ import numpy as np
 from sernn_ident import strict_json
 from sernn_ident.config import load_preset
 from sernn_ident.identify_cli import WARMUP_FRACTION, baselines
-from sernn_ident.model_order import select_order
+from sernn_ident.linear_baselines import ArxRls
+from sernn_ident.model_order import MAX_ORDER, select_order
 from sernn_ident.network import build_network
 from sernn_ident.online import nrmse, run_online
 from sernn_ident.suite_systems import SYSTEMS
@@ -53,6 +55,8 @@ def identify_like_the_cli(cfg, u, y):
     unscaled = cfg.replace(scaling='none')
     runs['unscaled'] = run_online(build_network(y.shape[1], u.shape[1], unscaled, 'I'), u, y)
     out = {m: nrmse(r) for m, r in runs.items()}
+    out['arx_best'] = min(nrmse(run_online(ArxRls(y.shape[1], u.shape[1], n, n, cfg.cff), u, y))
+                          for n in range(1, MAX_ORDER + 1))
     out.update(order=cfg.order_y, clip=int(runs['default']['clip_count']),
                clip_unscaled=int(runs['unscaled']['clip_count']))
     return out
@@ -71,7 +75,7 @@ def run(args):
             for o in OFFSETS:
                 per = [identify_like_the_cli(cfg, s * u, s * y + o * s) for u, y in data]
                 row = dict(system=name, scale=s, offset=o * s, seeds=seeds)
-                for key in ('default', 'persistence', 'arx_rls', 'unscaled'):
+                for key in ('default', 'persistence', 'arx_rls', 'unscaled', 'arx_best'):
                     v = np.array([p[key] for p in per])
                     row[key] = float(np.mean(v)) if np.all(np.isfinite(v)) else float('inf')
                 row['orders'] = [p['order'] for p in per]
@@ -97,7 +101,7 @@ def _line(r):
     return (f'| {r["system"]} | {r["scale"]:g} | {r["offset"]:g} | '
             f'{",".join(map(str, r["orders"]))} | {_fmt(r["default"])} | '
             f'{_fmt(r["persistence"])} | {_fmt(r["arx_rls"])} | {r["clip"]} | '
-            f'{_fmt(r["unscaled"])} ({r["clip_unscaled"]}) | '
+            f'{_fmt(r["unscaled"])} ({r["clip_unscaled"]}) | {_fmt(r["arx_best"])} | '
             f'{"yes" if r["beats_both"] else "**no**"} |')
 
 
@@ -106,7 +110,8 @@ def report(rows, cfg, seeds, samples, elapsed):
     lines = [f'## Identification suite: preset scaling={cfg.scaling}, seeds '
              f'{seeds[0]}..{seeds[-1]}, {samples} samples, NRMSE last 30 % (mean over seeds)',
              '', '| system | scale | offset | order | default | persistence | ARX-RLS | '
-             'clipped | scaling none (clipped) | beats both |', '|---' * 10 + '|']
+             'clipped | scaling none (clipped) | best ARX-RLS n=1..4 | beats both |',
+             '|---' * 11 + '|']
     lines += [_line(r) for r in rows]
     lost = [r for r in rows if not r['beats_both']]
     lines += ['', f'default beats both baselines in {len(rows) - len(lost)}/{len(rows)} rows'
