@@ -130,3 +130,16 @@ def test_auto_scaling_makes_the_error_invariant_to_the_output_units(name):
     assert np.isfinite(ref)
     for scale, offset in ((1e-3, 0.0), (1e3, 0.0), (1e3, 5e3), (1e-3, -7.0)):
         assert abs(score(scale, offset) - ref) < 0.1 * ref, (scale, offset)
+
+
+@pytest.mark.parametrize('plant', [1, 2, 3, 4, 5])
+def test_recommended_with_auto_scaling_identifies_the_thesis_plants(plant):
+    """Chapter-6 success (ss max error < 0.1) on random weight seeds 0, 1 (benchmark: 0-99)."""
+    from sernn_ident.benchmarks import benchmark_data
+    from sernn_ident.online import score
+    cfg = load_preset('recommended')
+    assert cfg.scaling == 'auto'
+    u, y = benchmark_data(plant)
+    for seed in (0, 1):
+        net = build_network(y.shape[1], u.shape[1], cfg, np.random.default_rng(seed))
+        assert score(run_online(net, u, y))['success'], seed
