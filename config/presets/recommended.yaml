@@ -13,11 +13,14 @@
 #     the plain pseudo-inverse: B is ill-conditioned early, the undamped solve
 #     clips and wrecks plant 4 (success 0.30 -> 1.00 on the selection seeds);
 #   - signal scaling auto (sernn_ident.scaling: median and 2-98 % half range of
-#     the first 200 samples mapped onto +-0.5, then frozen): the same error at
-#     any units and offsets (`sernn-bench suite`); on the selection seeds the
-#     thesis plants stay 100/100, where target 1.0 / warm-up 100 gave plant 4
-#     17/20 and plant 5 15/20, target 0.5 / warm-up 100 plant 4 17/20, warm-up
-#     50 plant 5 0/20. sernn-identify caps the warm-up at 20 % of the rows.
+#     the first 200 samples mapped onto +-0.35, then frozen): the same error at
+#     any units and offsets (`sernn-bench suite`). Selection seeds 100-119,
+#     plants 1-5: target 0.35 / warm-up 200: 20 20 20 19 20; 0.5 / 200: all 20
+#     but on the suite a later excursion to 6x the warm-up range (Wiener-
+#     Hammerstein seed 1) saturates the output (NRMSE 0.88, worse than
+#     persistence; 0.35: 0.05); 1.0 / 100: plant 4 17, plant 5 15; 0.5 / 100:
+#     plant 4 17; warm-up 50: plant 5 0/20. The headroom b / target = 8.6 is
+#     what a frozen map needs. sernn-identify caps the warm-up at 20 % of rows.
 network: two_layer
 n_hidden: null
 activation_a: 1.0
@@ -44,7 +47,7 @@ trace_min: null
 scaling: auto
 output_range: null
 input_range: null
-scaling_target: 0.5
+scaling_target: 0.35
 scaling_warmup: 200
 order_y: 1
 order_u: 1
