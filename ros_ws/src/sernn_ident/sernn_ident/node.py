@@ -119,10 +119,8 @@ class SernnIdentNode(Node):
             self.config = self.config.replace(**overrides)
         except (ValueError, yaml.YAMLError) as error:
             raise ParameterError(
-                f"parameter 'preset_overrides' = {self.params['preset_overrides']!r} (with "
-                f"scaling {self.params['scaling']!r}, output_range "
-                f"{self.params['output_range']!r}, input_range {self.params['input_range']!r}) "
-                f'is invalid: {error}') from None
+                f"parameter 'preset_overrides' = {self.params['preset_overrides']!r} is "
+                f'invalid: {error}') from None
         self.net = None              # built on the first valid message (sizes from it)
         self.joint_names = None
         self.previous_effort = None  # u(k-1) of the last accepted sample
