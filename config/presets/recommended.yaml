@@ -21,6 +21,8 @@
 #     persistence; 0.35: 0.05); 1.0 / 100: plant 4 17, plant 5 15; 0.5 / 100:
 #     plant 4 17; warm-up 50: plant 5 0/20. The headroom b / target = 8.6 is
 #     what a frozen map needs. sernn-identify caps the warm-up at 20 % of rows.
+#     Seeds 0-99 (`sernn-bench reproduce`): plants 1-5 success 1.00 1.00 1.00
+#     0.93 1.00 (target 0.5: the same; scaling none: plant 4 0.98).
 network: two_layer
 n_hidden: null
 activation_a: 1.0
