@@ -12,6 +12,14 @@ sernn_ident:
     # options that replace the preset's, as a YAML mapping in a string, e.g. "{network:
     # single_layer, estimator: srls}"
     preset_overrides: '{network: single_layer, estimator: srls, vff_gamma_min: 0.95, vff_signal: averaged}'
+    # signal scaling (sernn_ident.scaling): '' keeps the preset's, none, declared (from
+    # output_range, input_range) or auto
+    scaling: ''
+    # scaling declared: [lo, hi] per joint velocity [rad/s], YAML, e.g. "[[-5, 5], [-5, 5],
+    # [-5, 5]]"; '' keeps the preset's
+    output_range: ''
+    # scaling declared: [lo, hi] per joint effort [N m], YAML; '' keeps the preset's
+    input_range: ''
     # initial weights: random (scale * N(0, 1) for A, B, C in that order, from
     # initial_weights_seed), zero, or the fixed sets I, II, III, or IV (random set of the
     # chapter-6 benchmarks, from initial_weights_seed)

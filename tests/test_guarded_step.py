@@ -25,7 +25,8 @@ def _data(n=90, seed=0):
 
 @pytest.mark.parametrize('preset, overrides', [
     ('thesis_proposed', dict(network='single_layer', estimator='srls', vff_signal='averaged')),
-    ('recommended', {}),
+    ('recommended', dict(scaling='none')),
+    ('recommended', dict(scaling_warmup=10)),     # the scaled wrapper, past its warm-up
     ('thesis_conventional', {}),
 ])
 def test_checkpoint_restores_what_state_dict_restores(preset, overrides):
@@ -53,13 +54,13 @@ def test_checkpoint_restores_what_state_dict_restores(preset, overrides):
 def test_a_diverged_update_is_undone_and_counted():
     """With a weight limit below the weights reached, every update after that one is undone."""
     data = _data(40)
-    free = _net('recommended', network='single_layer')
+    free = _net('recommended', network='single_layer', scaling='none')
     for k, (y, u) in enumerate(data[:20]):
         free.predict(u) if k else None
         free.update(y)
     limit = float(np.max(np.abs(np.concatenate([w.ravel() for w in free.weights.values()]))))
-    guarded = GuardedIdentifier(_net('recommended', network='single_layer'), limit * 1.0001,
-                                1e12)
+    guarded = GuardedIdentifier(_net('recommended', network='single_layer', scaling='none'),
+                                limit * 1.0001, 1e12)
     for k, (y, u) in enumerate(data):
         guarded.step(y, u if k else None)
     weights = np.concatenate([w.ravel() for w in guarded.net.weights.values()])

@@ -309,6 +309,8 @@ def main(argv=None):
     tp = sub.add_parser('timing', help='median time per online step')
     tp.set_defaults(command=timing)
     tp.add_argument('--steps', type=int, default=10000)
+    from sernn_ident import suite_bench
+    suite_bench.add_parser(sub)
     args = parser.parse_args(argv)
     return args.command(args)
 

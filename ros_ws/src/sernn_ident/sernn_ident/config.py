@@ -10,6 +10,7 @@ bad key, its value and what is allowed. ``load_preset(name_or_path)`` reads
 """
 
 import dataclasses
+import math
 import os
 from pathlib import Path
 
@@ -52,7 +53,24 @@ OPTIONS = (
       **POSITIVE),
     S('trace_min', 'double', None, 'lower bound on trace(P_j); null = off', optional=True,
       **POSITIVE),
+    S('scaling', 'string', None, 'signal scaling (sernn_ident.scaling)',
+      choices=('none', 'declared', 'auto')),
+    S('scaling_target', 'double', None, 'ranges map onto +-scaling_target', **POSITIVE),
+    S('scaling_warmup', 'int', None, 'auto: samples of the warm-up window', low=1),
+    S('order_y', 'int', None, 'tapped output delays n_y', low=1),
+    S('order_u', 'int', None, 'tapped input delays n_u', low=1),
 )
+#: Per-channel ranges ``[[lo, hi], ...]`` (checked apart: not a table kind).
+RANGE_OPTIONS = ('output_range', 'input_range')
+
+
+def _is_range_list(v):
+    """A list of finite ``[lo, hi]`` pairs with lo < hi."""
+    def num(x):
+        return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+    return isinstance(v, (list, tuple)) and all(
+        isinstance(r, (list, tuple)) and len(r) == 2 and num(r[0]) and num(r[1])
+        and r[1] > r[0] for r in v)
 
 
 @dataclasses.dataclass
@@ -106,6 +124,21 @@ class IdentifierConfig:
         Hidden teaching signal clipped to ``+-teaching_clip * b`` (0 < . < 1).
     trace_max, trace_min : float or None
         *Extension*: bounds on trace(P_j) (rescale P_j into the band); None = off.
+    scaling : str
+        *Extension* (:mod:`sernn_ident.scaling`): per-channel affine map of the
+        signals into the activation's linear range: ``none`` (thesis),
+        ``declared`` (from ``output_range``/``input_range``) or ``auto``
+        (robust statistics of the first ``scaling_warmup`` samples, then frozen).
+    output_range, input_range : list of [lo, hi] or None
+        ``declared``: range of each output / input channel in the user's units
+        (None: that side unscaled).
+    scaling_target : float
+        The declared or measured range maps onto ``+-scaling_target``.
+    scaling_warmup : int
+        ``auto``: samples of the warm-up window.
+    order_y, order_u : int
+        *Extension*: tapped delays at the network input: ``n_y`` outputs
+        y(k)..y(k-n_y+1) and ``n_u`` inputs u(k)..u(k-n_u+1) (thesis: 1, 1).
     """
 
     network: str = 'two_layer'
@@ -132,6 +165,13 @@ class IdentifierConfig:
     teaching_clip: float = 0.99
     trace_max: object = None
     trace_min: object = None
+    scaling: str = 'none'
+    output_range: object = None
+    input_range: object = None
+    scaling_target: float = 1.0
+    scaling_warmup: int = 100
+    order_y: int = 1
+    order_u: int = 1
 
     def __post_init__(self):
         self.validate()
@@ -142,6 +182,15 @@ class IdentifierConfig:
         value and what is allowed."""
         for spec in OPTIONS:
             setattr(self, spec.name, check_value(spec, getattr(self, spec.name)))
+        for key in RANGE_OPTIONS:
+            value = getattr(self, key)
+            if value is not None and not _is_range_list(value):
+                raise ParameterError(key, value, 'null or a list of [lo, hi] per channel with '
+                                     'lo < hi, finite')
+        if self.scaling == 'declared' and self.output_range is None \
+                and self.input_range is None:
+            raise ParameterError('scaling', self.scaling, "'none' or 'auto' without "
+                                 'output_range or input_range (declared needs a range)')
         if self.trace_max is not None and self.trace_min is not None \
                 and self.trace_min >= self.trace_max:
             raise ParameterError('trace_min', self.trace_min,

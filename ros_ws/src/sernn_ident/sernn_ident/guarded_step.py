@@ -72,10 +72,13 @@ class GuardedIdentifier:
         return yhat
 
     def snapshot(self):
-        """The matrices of ``/sernn/weights``: weights, ``E_o``, ``forgetting_<layer>``,
-        ``covariance_trace_<layer>`` (:mod:`sernn_node_common.weight_snapshot`)."""
+        """The matrices of ``/sernn/weights``: weights, ``E_o``, the signal scales if the
+        identifier scales (:meth:`sernn_ident.scaling.ScaledIdentifier.signal_scales`),
+        ``forgetting_<layer>``, ``covariance_trace_<layer>``
+        (:mod:`sernn_node_common.weight_snapshot`)."""
         net = self.net
         matrices = dict(net.weights, E_o=net.prediction_error.copy())
+        matrices.update(getattr(net, 'signal_scales', lambda: None)() or {})
         for layer, gamma in net.forgetting.items():
             matrices[f'forgetting_{layer}'] = np.ravel(gamma)
         for layer, trace in net.covariance_trace.items():

@@ -69,6 +69,9 @@ class SernnIdentNode(Node):
             overrides = yaml.safe_load(self.params['preset_overrides']) or {}
             if not isinstance(overrides, dict):
                 raise ValueError('expected a YAML mapping')
+            for key in ('scaling', 'output_range', 'input_range'):
+                if self.params[key]:
+                    overrides[key] = yaml.safe_load(self.params[key])
             self.config = self.config.replace(**overrides)
         except (ValueError, yaml.YAMLError) as error:
             raise NodeParameterError(
