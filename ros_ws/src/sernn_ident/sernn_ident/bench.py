@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sernn_ident import learners_bench
 from sernn_ident.benchmarks import PLANTS, benchmark_data
 from sernn_ident.config import load_preset
 from sernn_ident.network import build_network
@@ -436,7 +437,10 @@ def main(argv=None):
     vp.add_argument('--out', default=None)
     tp = sub.add_parser('timing', help='median time per online step')
     tp.add_argument('--steps', type=int, default=10000)
+    learners_bench.add_parser(sub)
     args = parser.parse_args(argv)
+    if args.cmd == 'learners':
+        return learners_bench.main(args)
     if args.cmd == 'reproduce':
         return reproduce(args)
     if args.cmd == 'sensitivity':

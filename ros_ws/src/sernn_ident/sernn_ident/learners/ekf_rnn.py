@@ -90,8 +90,7 @@ class EkfRnn(OnlineLearner):
     def _filter(self, y):
         z = self._z
         xi = y - self._yhat
-        # H of hidden group j: H_j[l, p] = sum_i W_o[p, i] Lambda[i, j, l]
-        H_h = np.einsum('pi,ijl->jlp', self.W_o[:, :self.N], self.Lambda)   # (N, n_h, P)
+        H_h = np.transpose(self.jacobian_hidden(), (1, 2, 0))               # (N, n_h, P)
         PH_h = np.matmul(self.P_h, H_h)                                     # (N, n_h, P)
         # output group p: H_p = z e_p^T, so H_p^T P_p H_p = (z^T P_p z) e_p e_p^T
         Pz = self.P_o @ z                                                   # (P, N + 1)
@@ -122,6 +121,10 @@ class EkfRnn(OnlineLearner):
         self._z = np.concatenate([h, [1.0]])
         self._yhat = self.W_o @ self._z
         return self._yhat.copy()
+
+    def jacobian_hidden(self):
+        """d yhat_p(k+1) / d W_h[j, l] = sum_i W_o[p, i] Lambda[i, j, l], shape (P, N, n_h)."""
+        return np.einsum('pi,ijl->pjl', self.W_o[:, :self.N], self.Lambda)
 
     def _arrays(self):
         return (self.W_h, self.W_o, self.P_h, self.P_o, self.Lambda)
