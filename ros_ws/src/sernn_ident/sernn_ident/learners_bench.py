@@ -11,6 +11,7 @@ data, and is scored the same way:
 * NRMSE: over the last 30 % of the samples, RMS error / std of y, per output
   channel, averaged over the channels (median over the seeds; worst seed too);
 * divergences: runs stopped by a non-finite state or an estimator error;
+  lost: finite runs with NRMSE > 1 (worse than predicting the mean);
 * time per sample: median of the per-step times of all that learner's runs,
   all learners timed in the same process, interleaved seed by seed
   (``run_id`` names the run every figure of the table comes from);
@@ -39,16 +40,19 @@ from sernn_ident.online import SS_FRACTION, run_online
 
 TARGET_RATIO = 1.10          # the issue's target: recommended within 10 % of the best NRMSE
 REFERENCE = 'SERNN recommended'
-LINEAR = ('persistence', 'ARX-RLS')
+LINEAR = ('persistence', 'ARX-RLS', 'ARX-RLS order 1')
 ORDER = (2, 2)               # taps (n_y, n_u) of the static-map learners (ARX-RLS, KRLS)
 
 
 # -- systems ------------------------------------------------------------------------------
-def _puma_record(seed, n):
-    """PUMA joint velocities (5.4.6 analogue): u = torque / 100 N m, y = rad/s."""
-    from sernn_ident.puma_identification import TORQUE_SCALE, puma_data   # the one lazy import
-    tau, vel = puma_data(n)
-    return tau / TORQUE_SCALE, vel
+def _puma(noise_variance):
+    def generate(seed, n):
+        from sernn_ident.puma_identification import TORQUE_SCALE, puma_data   # the one import
+        tau, vel = puma_data(n, noise_variance=noise_variance)
+        return tau / TORQUE_SCALE, vel
+    generate.__doc__ = ('PUMA joint velocities of 5.4.6 (payload at k = 800): u = torque / '
+                        f'100 N m, y = rad/s, velocity noise variance {noise_variance}.')
+    return generate
 
 
 def _chapter6(plant):
@@ -59,9 +63,10 @@ def _chapter6(plant):
 
 
 SYSTEMS = {f'plant{p}': _chapter6(p) for p in (1, 2, 3, 4, 5)}
-SYSTEMS['puma_5_4_6'] = _puma_record
-SAMPLES = {'puma_5_4_6': 1600}          # default record length; others 1000 (chapter 6)
-DEFAULT_SAMPLES = 1000
+SYSTEMS['puma_5_4_6'] = _puma(0.0)               # as sernn-bench reproduce (noise-free)
+SYSTEMS['puma_5_4_6_noisy'] = _puma(1e-4)        # 0.01 rad/s noise (the simulator's seed 1)
+SAMPLES = {'puma_5_4_6': 1600, 'puma_5_4_6_noisy': 1600}   # record lengths; others:
+DEFAULT_SAMPLES = 1000                                     # chapter 6
 
 SCALINGS = {
     'none': lambda u, y: AffineScaling.identity(u.shape[1], y.shape[1]),
@@ -87,6 +92,7 @@ LEARNERS = {
     'SERNN thesis_conventional': _sernn('thesis_conventional'),
     'persistence': lambda P, M, seed: Persistence(P, M),
     'ARX-RLS': lambda P, M, seed: ArxRls(P, M, *ORDER, forgetting=0.98),
+    'ARX-RLS order 1': lambda P, M, seed: ArxRls(P, M, 1, 1, forgetting=0.98),   # SERNN's taps
     'ESN': lambda P, M, seed: EchoStateNetwork(P, M, seed=seed),
     'KRLS': lambda P, M, seed: KernelRls(P, M, *ORDER),
     'EKF-RNN': lambda P, M, seed: EkfRnn(P, M, seed=seed),
@@ -141,7 +147,7 @@ def benchmark(systems, learners, seeds, scaling='none', samples=None, progress=N
     -------
     dict
         ``run_id``, ``rows`` (one per system and learner: ``nrmse`` per seed,
-        ``nrmse_median``, ``nrmse_worst``, ``diverged``, ``n_seeds``,
+        ``nrmse_median``, ``nrmse_worst``, ``diverged``, ``lost``, ``n_seeds``,
         ``time_per_sample_s``, ``n_parameters``, ``clip_count``, ``run_id``),
         ``skipped`` (learner -> reason).
     """
@@ -180,10 +186,12 @@ def benchmark(systems, learners, seeds, scaling='none', samples=None, progress=N
             rows.append(dict(system=system, learner=name, run_id=run_id, n_seeds=len(seeds),
                              nrmse=nr.tolist(), nrmse_median=float(np.median(nr)),
                              nrmse_worst=float(np.max(nr)), diverged=a['diverged'],
+                             lost=int(np.sum(np.isfinite(nr) & (nr > 1.0))),
                              time_per_sample_s=float(np.median(np.concatenate(a['times']))),
                              n_parameters=a['n_parameters'], clip_count=a['clip_count']))
         if progress:
-            progress(format_system(rows, system))
+            v = verdict(rows, system)
+            progress(f'{system}: done, best {v["best"]} (NRMSE {v["best_nrmse"]:.3g})')
     return dict(run_id=run_id, scaling=scaling, seeds=list(seeds), rows=rows, skipped=skipped)
 
 
@@ -211,14 +219,15 @@ def verdict(rows, system):
 def format_system(rows, system):
     """Markdown table of one system."""
     lines = [f'### {system}', '',
-             '| learner | NRMSE last 30 % (median) | worst seed | diverged | us / sample | '
+             '| learner | NRMSE last 30 % (median) | worst seed | diverged / lost | us / sample | '
              'stored parameters | x best |', '|---|---|---|---|---|---|---|']
     sys_rows = [r for r in rows if r['system'] == system]
     best = min(r['nrmse_median'] for r in sys_rows)
     for r in sys_rows:
         ratio = r['nrmse_median'] / best if best > 0 else float('inf')
         lines.append(f'| {r["learner"]} | {r["nrmse_median"]:.4g} | {r["nrmse_worst"]:.4g} | '
-                     f'{r["diverged"]}/{r["n_seeds"]} | {r["time_per_sample_s"] * 1e6:.0f} | '
+                     f'{r["diverged"]} / {r["lost"]} of {r["n_seeds"]} | '
+                     f'{r["time_per_sample_s"] * 1e6:.0f} | '
                      f'{r["n_parameters"]} | {ratio:.2f} |')
     v = verdict(rows, system)
     if 'ratio' in v:
