@@ -10,7 +10,7 @@ from sernn_ident import learners_bench, online
 from sernn_ident.learners import AffineScaling, EchoStateNetwork, EkfRnn, KernelRls, ScaledLearner
 from sernn_ident.learners_bench import last30_nrmse
 from sernn_ident.linear_baselines import ArxRls, Persistence
-from sernn_ident.online import run_online
+from sernn_ident.online import run_online, score
 
 
 def _linear_plant(seed, n=600):
@@ -51,6 +51,7 @@ def test_esn_identifies_a_linear_plant_in_the_span_of_its_readout():
     esn = EchoStateNetwork(1, 1, n_reservoir=30, forgetting=1.0, p0=1e8, seed=0)
     run = run_online(esn, u, y)
     assert last30_nrmse(y, run['yhat']) < 1e-5
+    assert score(run)['success']             # online.score takes a learner's run unchanged
     # and the plant is not trivial: persistence is far off
     assert last30_nrmse(y, run_online(Persistence(1, 1), u, y)['yhat']) > 0.3
 

@@ -75,9 +75,10 @@ SCALINGS = {
 
 
 # -- learners -----------------------------------------------------------------------------
-def _sernn(preset):
+def _sernn(preset, **changes):
     def make(P, M, seed):
-        return build_network(P, M, load_preset(preset), np.random.default_rng(seed))
+        cfg = load_preset(preset).replace(**changes)
+        return build_network(P, M, cfg, np.random.default_rng(seed))
     return make
 
 
@@ -90,6 +91,8 @@ LEARNERS = {
     'SERNN recommended': _sernn('recommended'),
     'SERNN thesis_proposed': _sernn('thesis_proposed'),
     'SERNN thesis_conventional': _sernn('thesis_conventional'),
+    # a variant, not a preset: recommended without periodic covariance resetting
+    'SERNN recommended reset 0': _sernn('recommended', reset_period=0),
     'persistence': lambda P, M, seed: Persistence(P, M),
     'ARX-RLS': lambda P, M, seed: ArxRls(P, M, *ORDER, forgetting=0.98),
     'ARX-RLS order 1': lambda P, M, seed: ArxRls(P, M, 1, 1, forgetting=0.98),   # SERNN's taps
