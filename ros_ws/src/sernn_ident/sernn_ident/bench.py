@@ -309,8 +309,9 @@ def main(argv=None):
     tp = sub.add_parser('timing', help='median time per online step')
     tp.set_defaults(command=timing)
     tp.add_argument('--steps', type=int, default=10000)
-    from sernn_ident import suite_bench
+    from sernn_ident import learners_bench, suite_bench
     suite_bench.add_parser(sub)
+    learners_bench.add_parser(sub).set_defaults(command=learners_bench.main)
     args = parser.parse_args(argv)
     return args.command(args)
 
