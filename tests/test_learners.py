@@ -6,9 +6,10 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from sernn_ident import learners_bench, online
+from sernn_bench import learners_bench
+from sernn_bench.learners_bench import last30_nrmse
+from sernn_ident import online
 from sernn_ident.learners import AffineScaling, EchoStateNetwork, EkfRnn, KernelRls, ScaledLearner
-from sernn_ident.learners_bench import last30_nrmse
 from sernn_ident.linear_baselines import ArxRls, Persistence
 from sernn_ident.online import run_online, score
 
@@ -243,7 +244,7 @@ def test_benchmark_times_every_learner_in_the_same_run(monkeypatch):
 def test_benchmark_nrmse_and_parameters_against_independent_runs(monkeypatch):
     monkeypatch.setitem(learners_bench.SYSTEMS, 'tiny', _tiny_system)
     result = learners_bench.benchmark(['tiny'], ['ARX-RLS', 'persistence', 'KRLS'],
-                                      seeds=[3], samples=300)
+                                      seeds=[3], samples=300, scaling='none')
     u, y = _linear_plant(3, 300)
     rows = {r['learner']: r for r in result['rows']}
     # persistence: error y(k) - y(k-1) over the last 30 % (k = 210..299), by hand

@@ -26,7 +26,6 @@ setup(
         'console_scripts': [
             'sernn_ident = sernn_ident.node:main',
             'sernn-identify = sernn_ident.identify_cli:main',
-            'sernn-bench = sernn_ident.bench:main',
         ],
     },
 )

@@ -13,8 +13,13 @@ Numerical core (plain numpy, no ROS imports):
 * :mod:`~sernn_ident.weights` - initial weight sets I-IV;
 * :mod:`~sernn_ident.plants`, :mod:`~sernn_ident.swing_leg`,
   :mod:`~sernn_ident.benchmarks` - the five plants of chapter 6;
-* :mod:`~sernn_ident.online` - online runner and table-6 scoring;
-* :mod:`~sernn_ident.bench`, :mod:`~sernn_ident.identify_cli` - ``sernn-bench``,
-  ``sernn-identify``; :mod:`~sernn_ident.bench_report`,
-  :mod:`~sernn_ident.bench_plots` - the report and figures of ``sernn-bench reproduce``.
+* :mod:`~sernn_ident.online` - online runner, table-6 scoring, NRMSE;
+* :mod:`~sernn_ident.scaling`, :mod:`~sernn_ident.model_order` - signals in the
+  user's units, tapped delays and ``--order auto``;
+* :mod:`~sernn_ident.linear_baselines`, :mod:`~sernn_ident.learners` - what a
+  user would pick instead (persistence, ARX-RLS) and the field's online learners;
+* :mod:`~sernn_ident.suite_systems` - the any-units identification suite;
+* :mod:`~sernn_ident.identify_cli` - ``sernn-identify``.
+
+The benchmarks (``sernn-bench``) are the package ``sernn_bench``.
 """

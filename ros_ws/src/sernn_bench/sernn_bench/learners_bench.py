@@ -1,7 +1,7 @@
 """``sernn-bench learners``: SERNN against the field's online learners, on the same data.
 
 ``sernn-bench learners [--systems a,b] [--learners a,b] [--seeds A:B] [--samples N]
-[--scaling none|warmup] [--out DIR]``
+[--scaling auto|none|warmup] [--out DIR]``
 
 Every learner identifies every system online, one-step-ahead, through
 :func:`sernn_ident.online.run_online` (``yhat(k+1) = model.step(y(k), u(k))``),
@@ -37,6 +37,8 @@ from sernn_ident.learners.gru import torch_available
 from sernn_ident.linear_baselines import ArxRls, Persistence
 from sernn_ident.network import build_network
 from sernn_ident.online import SS_FRACTION, run_online
+from sernn_ident.scaling import robust_range
+from sernn_ident.suite_systems import SYSTEMS as SUITE_SYSTEMS
 
 TARGET_RATIO = 1.10          # the issue's target: recommended within 10 % of the best NRMSE
 REFERENCE = 'SERNN recommended'
@@ -47,7 +49,7 @@ ORDER = (2, 2)               # taps (n_y, n_u) of the static-map learners (ARX-R
 # -- systems ------------------------------------------------------------------------------
 def _puma(noise_variance):
     def generate(seed, n):
-        from sernn_ident.puma_identification import TORQUE_SCALE, puma_data   # the one import
+        from sernn_bench.puma_identification import TORQUE_SCALE, puma_data
         tau, vel = puma_data(n, noise_variance=noise_variance)
         return tau / TORQUE_SCALE, vel
     generate.__doc__ = ('PUMA joint velocities of 5.4.6 (payload at k = 800): u = torque / '
@@ -65,10 +67,29 @@ def _chapter6(plant):
 SYSTEMS = {f'plant{p}': _chapter6(p) for p in (1, 2, 3, 4, 5)}
 SYSTEMS['puma_5_4_6'] = _puma(0.0)               # as sernn-bench reproduce (noise-free)
 SYSTEMS['puma_5_4_6_noisy'] = _puma(1e-4)        # 0.01 rad/s noise (the simulator's seed 1)
+# the any-units suite of docs/identification_suite.md (plants 1-5 are above already)
+SYSTEMS.update({name: generate for name, generate in SUITE_SYSTEMS.items()
+                if not name.startswith('plant')})
 SAMPLES = {'puma_5_4_6': 1600, 'puma_5_4_6_noisy': 1600}   # record lengths; others:
 DEFAULT_SAMPLES = 1000                                     # chapter 6
 
+
+def _auto(u, y):
+    """The map of ``scaling: auto`` (:func:`sernn_ident.scaling.robust_range` over the
+    ``recommended`` preset's warm-up window, onto its ``scaling_target``), for every learner."""
+    cfg = load_preset('recommended')
+    window = cfg.scaling_warmup
+    u_offset, u_scale = robust_range(u[:window], cfg.scaling_target)
+    y_offset, y_scale = robust_range(y[:window], cfg.scaling_target)
+    return AffineScaling(u_offset, u_scale, y_offset, y_scale)
+
+
+#: ``auto`` (default): one map, the identifier's own rule, for every learner (the SERNN
+#: presets then run with ``scaling: none`` inside, so the map is applied once);
+#: ``none``: raw data (the SERNN presets scale as their preset says);
+#: ``warmup``: mean and 2 std of the first 20 %.
 SCALINGS = {
+    'auto': _auto,
     'none': lambda u, y: AffineScaling.identity(u.shape[1], y.shape[1]),
     'warmup': AffineScaling.from_warmup,
 }
@@ -76,9 +97,12 @@ SCALINGS = {
 
 # -- learners -----------------------------------------------------------------------------
 def _sernn(preset, **changes):
-    def make(P, M, seed):
+    def make(P, M, seed, own_scaling=True):
         cfg = load_preset(preset).replace(**changes)
+        if not own_scaling:
+            cfg = cfg.replace(scaling='none')
         return build_network(P, M, cfg, np.random.default_rng(seed))
+    make.is_sernn = True
     return make
 
 
@@ -133,7 +157,7 @@ def last30_nrmse(y, yhat):
 
 
 # -- benchmark ----------------------------------------------------------------------------
-def benchmark(systems, learners, seeds, scaling='none', samples=None, progress=None):
+def benchmark(systems, learners, seeds, scaling='auto', samples=None, progress=None):
     """Run every learner on every system and seed; one table, one run.
 
     Parameters
@@ -172,7 +196,11 @@ def benchmark(systems, learners, seeds, scaling='none', samples=None, progress=N
             y = np.asarray(y, dtype=float).reshape(len(y), -1)
             sc = SCALINGS[scaling](u, y)
             for name in active:                      # interleaved: same load for all
-                model = LEARNERS[name](y.shape[1], u.shape[1], seed)
+                make = LEARNERS[name]
+                if getattr(make, 'is_sernn', False):
+                    model = make(y.shape[1], u.shape[1], seed, own_scaling=scaling == 'none')
+                else:
+                    model = make(y.shape[1], u.shape[1], seed)
                 if not sc.is_identity():
                     model = ScaledLearner(model, sc)
                 run = run_online(model, u, y)
@@ -273,7 +301,8 @@ def add_parser(sub):
     p.add_argument('--seeds', default='0:3', help='seeds A:B (default 0:3)')
     p.add_argument('--samples', type=int, default=None, help='record length (default 1000, '
                    'PUMA 1600)')
-    p.add_argument('--scaling', default='none', choices=sorted(SCALINGS))
+    p.add_argument('--scaling', default='auto', choices=sorted(SCALINGS),
+                   help='one map for every learner (default auto: the identifier\'s rule)')
     p.add_argument('--out', default=None, help='directory for learners.json and learners.md')
     return p
 

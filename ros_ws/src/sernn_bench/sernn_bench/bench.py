@@ -19,8 +19,8 @@
 
 The commands and their command line are here (:func:`main` registers each
 sub-command with the function it runs); the report and the JSON form of
-the summary are in :mod:`sernn_ident.bench_report`, the figures in
-:mod:`sernn_ident.bench_plots`.
+the summary are in :mod:`sernn_bench.bench_report`, the figures in
+:mod:`sernn_bench.bench_plots`.
 """
 
 import argparse
@@ -31,8 +31,8 @@ from pathlib import Path
 
 import numpy as np
 
-from sernn_ident.bench_plots import figure_case
-from sernn_ident.bench_report import fmt, jsonable, METHODS, report_markdown, THESIS_CLAIM
+from sernn_bench.bench_plots import figure_case
+from sernn_bench.bench_report import fmt, jsonable, METHODS, report_markdown, THESIS_CLAIM
 from sernn_ident.benchmarks import PLANTS, benchmark_data
 from sernn_ident.config import load_preset
 from sernn_ident.network import build_network
@@ -149,7 +149,7 @@ def reproduce(args):
         _progress(f'  SRLS + VFF rule {rule:>10}: success {row["success_rate"]:.2f}')
     # PUMA identification of 5.4.6 (figs. 42-49) ---------------------------------------
     try:
-        from sernn_experiment.puma_identification import compare_forgetting, figures
+        from sernn_bench.puma_identification import compare_forgetting, figures
         runs, metrics = compare_forgetting(cfgs['proposed'])
         summary['puma_5_4_6'] = metrics
         if not args.no_figures:
@@ -309,7 +309,7 @@ def main(argv=None):
     tp = sub.add_parser('timing', help='median time per online step')
     tp.set_defaults(command=timing)
     tp.add_argument('--steps', type=int, default=10000)
-    from sernn_ident import learners_bench, suite_bench
+    from sernn_bench import learners_bench, suite_bench
     suite_bench.add_parser(sub)
     learners_bench.add_parser(sub).set_defaults(command=learners_bench.main)
     args = parser.parse_args(argv)

@@ -4,7 +4,7 @@
 (per method the entries of tables 6.1-6.10, the random-seed success rates,
 the ablation and the readings of the MRLS term and the VFF rule, the PUMA
 identification of 5.4.6) from the summary that
-:func:`sernn_ident.bench.reproduce` collects; :func:`jsonable` turns that
+:func:`sernn_bench.bench.reproduce` collects; :func:`jsonable` turns that
 summary into plain JSON types (non-finite floats as strings).
 """
 
