@@ -25,6 +25,8 @@ factor), one covariance shared by all outputs since they share phi:
 
 import numpy as np
 
+from sernn_ident.learners.taps import TappedRegressor
+
 
 class Persistence:
     """The naive predictor ``yhat(k+1) = y(k)``."""
@@ -80,25 +82,18 @@ class ArxRls:
 
     def __init__(self, n_outputs, n_inputs, order_y=1, order_u=1, forgetting=0.98,
                  p0=1e4):
-        self.P = int(n_outputs)
-        self.M = int(n_inputs)
-        self.order_y = int(order_y)
-        self.order_u = int(order_u)
-        if self.P < 1 or self.M < 0 or self.order_y < 1 or self.order_u < 0:
-            raise ValueError('need n_outputs >= 1, n_inputs >= 0, order_y >= 1, order_u >= 0; '
-                             f'got {self.P}, {self.M}, {self.order_y}, {self.order_u}')
+        self.taps = TappedRegressor(n_outputs, n_inputs, order_y, order_u)
+        self.P, self.M = self.taps.P, self.taps.M
+        self.order_y, self.order_u = self.taps.order_y, self.taps.order_u
         if not 0.0 < float(forgetting) <= 1.0:
             raise ValueError(f'forgetting must be in (0, 1], got {forgetting}')
         if not (np.isfinite(p0) and p0 > 0):
             raise ValueError(f'p0 must be finite and > 0, got {p0}')
         self.forgetting = float(forgetting)
-        self.n_phi = self.P * self.order_y + self.M * self.order_u + 1
+        self.n_phi = self.taps.size + 1
         self.theta = np.zeros((self.n_phi, self.P))
         self.covariance = np.eye(self.n_phi) * float(p0)
-        self._y_taps = np.zeros((self.order_y, self.P))
-        self._u_taps = np.zeros((self.order_u, self.M))
         self._phi = None            # phi(k-1), the regressor of the pending prediction
-        self._seen_y = 0
 
     def update(self, y):
         """Train on (phi(k-1), y(k)) (Ljung eq. 11.12) and shift y(k) into the taps."""
@@ -111,20 +106,11 @@ class ArxRls:
             self.theta += np.outer(gain, err)
             self.covariance = (self.covariance - np.outer(gain, Pphi)) / self.forgetting
             self.covariance = 0.5 * (self.covariance + self.covariance.T)
-        if self._seen_y == 0:
-            self._y_taps[:] = y          # fill the taps with the first sample
-        else:
-            self._y_taps = np.roll(self._y_taps, 1, axis=0)
-            self._y_taps[0] = y
-        self._seen_y += 1
+        self.taps.push_output(y)
 
     def predict(self, u):
         """Form phi(k) from the taps and u(k); return yhat(k+1) = Theta^T phi(k)."""
-        if self.order_u:
-            u = np.asarray(u, dtype=float).reshape(self.M)
-            self._u_taps = np.roll(self._u_taps, 1, axis=0)
-            self._u_taps[0] = u
-        self._phi = np.concatenate([self._y_taps.ravel(), self._u_taps.ravel(), [1.0]])
+        self._phi = np.append(self.taps.push_input(u), 1.0)
         return self.theta.T @ self._phi
 
     def step(self, y, u):
