@@ -178,7 +178,7 @@ CASES = [
     ('scenario: unknown sim key', ['run', S + 'sim_key.yaml'], 2,
      ['sim_key.yaml', 'sim:', 'velocity_noise_variances', 'velocity_noise_variance']),
     ('scenario: controller value type', ['run', S + 'controller_type.yaml'], 2,
-     ['controller_type.yaml', "pd_kp='high'", 'a number']),
+     ['controller_type.yaml', "'pd_kp' = 'high'", 'finite numbers']),
     ('scenario: derived controller key', ['run', S + 'derived_key.yaml'], 2,
      ['derived_key.yaml', 'controller.Ts', 'derived']),
     ('scenario: missing identifier preset', ['run', S + 'preset.yaml'], 2,
