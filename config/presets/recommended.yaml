@@ -11,7 +11,18 @@
 #     measurably helps (ablation: reset 0 loses plants 2 and 4 runs);
 #   - a damped (Tikhonov, delta = 0.03) hidden teaching-signal solve instead of
 #     the plain pseudo-inverse: B is ill-conditioned early, the undamped solve
-#     clips and wrecks plant 4 (success 0.30 -> 1.00 on the selection seeds).
+#     clips and wrecks plant 4 (success 0.30 -> 1.00 on the selection seeds);
+#   - signal scaling auto (sernn_ident.scaling: median and 2-98 % half range of
+#     the first 200 samples mapped onto +-0.35, then frozen): the same error at
+#     any units and offsets (`sernn-bench suite`). Selection seeds 100-119,
+#     plants 1-5: target 0.35 / warm-up 200: 20 20 20 19 20; 0.5 / 200: all 20
+#     but on the suite a later excursion to 6x the warm-up range (Wiener-
+#     Hammerstein seed 1) saturates the output (NRMSE 0.88, worse than
+#     persistence; 0.35: 0.05); 1.0 / 100: plant 4 17, plant 5 15; 0.5 / 100:
+#     plant 4 17; warm-up 50: plant 5 0/20. The headroom b / target = 8.6 is
+#     what a frozen map needs. sernn-identify caps the warm-up at 20 % of rows.
+#     Seeds 0-99 (`sernn-bench reproduce`): plants 1-5 success 1.00 1.00 1.00
+#     0.93 1.00 (target 0.5: the same; scaling none: plant 4 0.98).
 network: two_layer
 n_hidden: null
 activation_a: 1.0
@@ -35,3 +46,10 @@ teaching_damping: 0.03
 teaching_clip: 0.99
 trace_max: null
 trace_min: null
+scaling: auto
+output_range: null
+input_range: null
+scaling_target: 0.35
+scaling_warmup: 200
+order_y: 1
+order_u: 1

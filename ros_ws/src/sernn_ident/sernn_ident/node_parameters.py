@@ -21,6 +21,14 @@ PARAMETERS = (
       '{network: single_layer, estimator: srls, vff_gamma_min: 0.95, vff_signal: averaged}',
       "options that replace the preset's, as a YAML mapping in a string, e.g. "
       '"{network: single_layer, estimator: srls}"'),
+    S('scaling', 'string', '',
+      "signal scaling (sernn_ident.scaling): '' keeps the preset's, none, declared "
+      '(from output_range, input_range) or auto', choices=('', 'none', 'declared', 'auto')),
+    S('output_range', 'string', '',
+      'scaling declared: [lo, hi] per joint velocity [rad/s], YAML, e.g. '
+      '"[[-5, 5], [-5, 5], [-5, 5]]"; \'\' keeps the preset\'s'),
+    S('input_range', 'string', '',
+      "scaling declared: [lo, hi] per joint effort [N m], YAML; '' keeps the preset's"),
     S('initial_weights', 'string', 'random',
       'initial weights: random (scale * N(0, 1) for A, B, C in that order, from '
       'initial_weights_seed), zero, or the fixed sets I, II, III, or IV (random '
