@@ -26,7 +26,6 @@ from sernn_experiment.closed_loop import run
 from sernn_experiment.node_params import write_node_params
 from sernn_experiment.scenario import load_scenario
 from sernn_node_common.command import command_header, encode_command
-from sernn_node_common.stamps import stamp_to_ns
 from sernn_node_common.weight_snapshot import encode_snapshot
 
 ROUNDS = int(os.environ.get('SERNN_FUZZ_ROUNDS', '3'))
@@ -94,6 +93,15 @@ def snapshot_cases(rng, old):
         ('snapshot: B missing', _snapshot(rng, [GOOD_BLOCKS[0]] + GOOD_BLOCKS[2:], old),
          controller('missing_block')),
         ('snapshot: data_offset 0', offset, controller('layout')),
+        ('snapshot: u_scale of length 2 (issue 11 blocks)', _snapshot(
+            rng, GOOD_BLOCKS + [('y_offset', (3,)), ('y_scale', (3,)), ('u_offset', (3,)),
+                                ('u_scale', (2,))], old), controller('block_shape')),
+        ('snapshot: y_scale 0', encode_snapshot(0, old, dict(
+            {n: np.zeros(sh) for n, sh in GOOD_BLOCKS}, y_offset=np.zeros(3),
+            y_scale=np.zeros(3), u_offset=np.zeros(3), u_scale=np.ones(3))),
+         controller('bound_scales')),
+        ('snapshot: y_offset without the others', _snapshot(
+            rng, GOOD_BLOCKS + [('y_offset', (3,))], old), controller('missing_block')),
         ('snapshot: one value short', short, controller('layout')),
         ('snapshot: NaN in the header', nan, controller('layout')),
     ]

@@ -1,7 +1,13 @@
 """What every node of this project does the same way: spin, stop, count, report.
 
 :func:`spin_node` is the Jazzy ``main()`` of ros2/demos (``rclpy.init``;
-spin; ``KeyboardInterrupt``/``ExternalShutdownException`` end it quietly; a
+spin; a parameter error ends it with exit 2), with its own signal handling:
+rclpy's handlers are off, and SIGINT and SIGTERM (once, twice, any number of
+times) only ask the spin loop to stop; the loop then leaves, and the node
+is destroyed and the context shut down by this thread, in that order, so
+that no callback runs on a shut-down context ("context is not valid") and
+the exit status is 0 without a traceback.  ``KeyboardInterrupt`` and
+``ExternalShutdownException`` end it quietly too; a
 parameter the node cannot start with ends it with exit code 2 and one line
 naming parameter, value and what is allowed; finally ``write_statistics``,
 ``destroy_node`` and ``try_shutdown``).  A node with a ``done`` future (the
@@ -13,10 +19,12 @@ the recorder received.
 """
 
 import json
+import signal
 import sys
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.signals import SignalHandlerOptions
 
 from .parameter_table import ParameterError
 from .ros_parameters import NodeParameterError
@@ -55,7 +63,14 @@ def spin_node(node_class, name, args=None):
 
     Returns the exit code (0; or the result of the node's ``done`` future).
     """
-    rclpy.init(args=args)
+    stop = []
+
+    def request_stop(signum, frame):
+        stop.append(signum)
+
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, request_stop)
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     code = EXIT_OK
     executor = SingleThreadedExecutor()
@@ -63,12 +78,10 @@ def spin_node(node_class, name, args=None):
         node = node_class()
         executor.add_node(node)
         done = getattr(node, 'done', None)
-        if done is not None:
-            executor.spin_until_future_complete(done)
-            if done.done():
-                code = done.result()
-        else:
-            executor.spin()
+        while not stop and rclpy.ok() and not (done is not None and done.done()):
+            executor.spin_once(timeout_sec=0.05)
+        if done is not None and done.done():
+            code = done.result()
     except NodeParameterError as error:
         exit_on_parameter_error(name, error)
     except ParameterError as error:
@@ -76,10 +89,16 @@ def spin_node(node_class, name, args=None):
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        executor.shutdown()
-        if node is not None:
-            if hasattr(node, 'write_statistics'):
-                node.write_statistics()
-            node.destroy_node()
-        rclpy.try_shutdown()
+        signal.signal(signal.SIGINT, request_stop)     # a signal while stopping: ignored
+        try:
+            executor.shutdown()
+            if node is not None:
+                if hasattr(node, 'write_statistics'):
+                    node.write_statistics()
+                node.destroy_node()
+            rclpy.try_shutdown()
+        except KeyboardInterrupt:
+            pass
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, signal.SIG_IGN)    # the process is ending: no traceback
     return code

@@ -118,8 +118,8 @@ def snapshot_problem(msg, n_outputs, n_inputs, weight_bound=None):
 
     Checks the layout (:func:`decode_snapshot`), duplicate block labels, the
     required blocks and their dimensions for ``n_outputs`` = P and
-    ``n_inputs`` = M (:data:`REQUIRED_BLOCKS`), an optional ``scales`` block
-    (one column per signal, see :func:`scales_problem`), and
+    ``n_inputs`` = M (:data:`REQUIRED_BLOCKS`), the optional scaling blocks
+    (:func:`scales_problem`), and
     ``|w| <= weight_bound`` on A, B, C when given.
     """
     labels = [dim.label for dim in msg.layout.dim]
@@ -138,16 +138,32 @@ def snapshot_problem(msg, n_outputs, n_inputs, weight_bound=None):
         if weight_bound is not None and name != 'E_o' \
                 and np.max(np.abs(snapshot[name])) > weight_bound:
             return None, 'bound_weights'
-    if 'scales' in snapshot.matrices and scales_problem(snapshot['scales'], n_outputs,
-                                                        n_inputs):
-        return None, 'block_shape'
-    return snapshot, None
+    problem = scales_problem(snapshot.matrices, n_outputs, n_inputs)
+    return (None, problem) if problem else (snapshot, None)
 
 
-def scales_problem(block, n_outputs, n_inputs):
-    """True if a ``scales`` block is not n_outputs + n_inputs positive finite values."""
-    values = np.asarray(block, dtype=float).reshape(-1)
-    return values.size != n_outputs + n_inputs or not np.all(values > 0)
+#: The optional signal-scaling blocks (sernn_ident.scaling), all or none, with their rows.
+SCALE_BLOCKS = {'y_offset': 'P', 'y_scale': 'P', 'u_offset': 'M', 'u_scale': 'M'}
+
+
+def scales_problem(matrices, n_outputs, n_inputs):
+    """Cause why the scaling blocks of a snapshot are unusable, or None.
+
+    All four or none; each one column of P (``y_*``) or M (``u_*``) rows;
+    the scales > 0 (offsets and scales are finite: :func:`decode_snapshot`).
+    """
+    present = [name for name in SCALE_BLOCKS if name in matrices]
+    if not present:
+        return None
+    if len(present) != len(SCALE_BLOCKS):
+        return 'missing_block'
+    sizes = {'P': n_outputs, 'M': n_inputs}
+    for name, rows in SCALE_BLOCKS.items():
+        if np.shape(matrices[name]) != (sizes[rows], 1):
+            return 'block_shape'
+    if not (np.all(matrices['y_scale'] > 0) and np.all(matrices['u_scale'] > 0)):
+        return 'bound_scales'
+    return None
 
 
 class StampOrder:
