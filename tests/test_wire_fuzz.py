@@ -178,7 +178,7 @@ def run_fuzzed(launch, test_node, scenario, directory, seed):
     for _ in range(ROUNDS):
         # the latest sample the controller answered: identifier and controller have used it
         latest = max(command_header(m)[0] for m in commands.messages
-                     if (command_header(m)[1] or '').startswith('loq_controller/'))
+                     if command_header(m)[1] == '/loq_controller')
         old = latest - 5 * 10**7
         cases = [(c, '/joint_states', m, r) for c, m, r in state_cases(rng, latest, old)]
         cases += [(c, '/sernn/weights', m, r) for c, m, r in snapshot_cases(rng, old)]
@@ -201,7 +201,7 @@ def run_fuzzed(launch, test_node, scenario, directory, seed):
     controller = {}     # stamp -> torques, the controller's first command for each sample
     for msg in commands.messages:
         stamp, source = command_header(msg)
-        if source is not None and source.startswith('loq_controller/'):
+        if source == '/loq_controller':
             controller.setdefault(stamp, list(msg.data))
     return np.array([controller[s] for s in sorted(controller)]), injected, stats
 

@@ -40,7 +40,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
-from sernn_node_common.command import encode_command, session_source
+from sernn_node_common.command import encode_command
 from sernn_node_common.lifecycle import PublicationCounter, spin_node
 from sernn_node_common.message_checks import (FUTURE_WINDOW_S, QUIET_S, Rejections, StampOrder,
                                               joint_state_problem, snapshot_problem)
@@ -109,7 +109,7 @@ class LoqControllerNode(Node):
         self.counts = {'stale_snapshots': 0, 'no_snapshot': 0, 'duplicate_snapshots': 0,
                        'flagged_snapshots': 0, 'resent_commands': 0, 'restarts': 0}
         self.rejections = Rejections()
-        self.source = session_source(self.get_name())
+        self.source = self.get_fully_qualified_name()
         self.last_command = None              # (stamp_ns, message) of the last command
         self.state_order = StampOrder(FUTURE_WINDOW_S * 1e9, QUIET_S * 1e9)
         self.counter = PublicationCounter('loq_controller')

@@ -51,9 +51,10 @@ Modes
        state k's stamp, from the bound source.  The source is bound by the
        first such command; a command of another source is rejected
        (``foreign_source``) unless the bound source has sent no accepted
-       command for ``QUIET_S`` wall seconds (a restarted controller), which
-       rebinds (counted, ``source_changes``).  The sim then steps with it and
-       publishes state k+1.  While no valid u(k) has come, state k is
+       command for ``QUIET_S`` wall seconds (another controller taking
+       over; a restarted one keeps its node name, the source), which
+       rebinds (counted, ``source_changes``).  The sim then steps with it
+       and publishes state k+1.  While no valid u(k) has come, state k is
        published again every ``RESEND_PERIOD_S`` wall seconds (counted,
        ``resent_states``), so that a node that (re)started and missed it,
        or that rejected it, answers; the same stamp is a duplicate to a node

@@ -9,24 +9,18 @@ labels to ``layout.dim`` (a forward controller ignores the layout)::
     dim[1].label = 'stamp_ns=<int>'           size = stride = 0
                    the header stamp of the /joint_states sample k answered
     dim[2].label = 'source=<text>'            size = stride = 0
-                   the sender (node name and a per-process session id)
+                   the sender: its fully qualified node name (ROS node
+                   names are unique in a graph; a restarted controller
+                   keeps its name, so equal runs give equal bytes)
 
 A command without the stamp label is *unstamped*: the simulator does not
 step on it (see ``puma_sim.node``).
 """
 
-import os
-import time
-
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
 STAMP_PREFIX = 'stamp_ns='
 SOURCE_PREFIX = 'source='
-
-
-def session_source(node_name):
-    """A sender id unique per process start: ``<node>/<pid>-<start ns>``."""
-    return f'{node_name}/{os.getpid()}-{time.monotonic_ns()}'
 
 
 def encode_command(torques, stamp_ns, source):
