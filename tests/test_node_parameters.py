@@ -37,3 +37,32 @@ def test_undeclared_parameter_is_named_at_start_up(launch):
     warning = [line for line in process.output().splitlines() if 'max_abs_velocty' in line]
     assert 'WARN' in warning[0] and 'not parameters of this node' in warning[0]
     assert process.running()
+
+
+@pytest.mark.parametrize('key, applies', [('loq_controller', False), ('/arm1/sernn_ident', False),
+                                          ('sernn_ident', True), ('/**', True)])
+def test_a_params_file_for_another_node_is_named_at_start_up(launch, tmp_path, key, applies):
+    """A file keyed for another node name (or namespace) would be ignored silently."""
+    path = tmp_path / 'other.yaml'
+    path.write_text(f"'{key}':\n  ros__parameters:\n    error_window: 7\n")
+    process = launch('sernn_ident', 'sernn_ident', params_file=path)
+    wait_for(lambda: 'waiting for /joint_states' in process.output(), STARTUP,
+             what='the start-up line')
+    warnings = [line for line in process.output().splitlines() if 'has no section' in line]
+    assert process.running()
+    if applies:
+        assert warnings == []
+    else:
+        assert len(warnings) == 1 and str(path) in warnings[0] and key in warnings[0], warnings
+
+
+def test_a_missing_oracle_params_file_stops_the_controller_with_one_line(launch):
+    process = launch('loq_controller', 'loq_controller',
+                     params={'mode': 'computed_torque',
+                             'oracle_sim_params_file': '/no/such/puma_sim.yaml'})
+    assert process.wait(timeout=STARTUP) == 2
+    output = process.output()
+    assert 'Traceback' not in output, output
+    fatal = [line for line in output.splitlines() if '[FATAL]' in line]
+    assert len(fatal) == 1 and "'oracle_sim_params_file' = '/no/such/puma_sim.yaml'" in fatal[0]
+    assert 'No such file' in fatal[0], fatal[0]

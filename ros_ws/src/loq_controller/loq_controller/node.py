@@ -87,7 +87,15 @@ class LoqControllerNode(Node):
                 raise NodeParameterError(
                     "parameter 'oracle_sim_params_file' = '' is not allowed: "
                     'mode computed_torque needs the puma_sim params file')
-            self.oracle = OracleModel.from_params_file(self.params['oracle_sim_params_file'])
+            path = self.params['oracle_sim_params_file']
+            try:
+                self.oracle = OracleModel.from_params_file(path)
+            except (OSError, yaml.YAMLError, LookupError, TypeError, AttributeError,
+                    StopIteration, ValueError) as error:
+                raise NodeParameterError(
+                    f"parameter 'oracle_sim_params_file' = {path!r} is not allowed: "
+                    f'{type(error).__name__}: {error}; expected a puma_sim params file '
+                    '({node: {ros__parameters: ...}})') from None
         self.core = LoqController(
             self.config, self.reference,
             model=self.oracle.model if self.oracle is not None else None)

@@ -9,10 +9,15 @@ with :class:`NodeParameterError` (exit 2, one line, no traceback: see
 :func:`sernn_node_common.lifecycle.spin_node`), and an int where a float
 belongs is taken as that float.  :func:`warn_undeclared` names the
 parameters of the params file that the node does not declare (a typo would
-otherwise be ignored silently).  :func:`add_set_callback` validates run-time
+otherwise be ignored silently), and a params file that has no section for
+the node (written for another node name).  :func:`add_set_callback` validates run-time
 changes with the same table and refuses read-only ones with a reason.
 """
 
+import re
+import sys
+
+import yaml
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
 
@@ -67,13 +72,54 @@ def declare_table(node, specs, n=None):
     return values
 
 
-def warn_undeclared(node):
-    """Log one warning naming the params-file parameters ``node`` did not declare."""
+def params_files(argv):
+    """The ``--params-file`` paths of the ROS arguments in ``argv``."""
+    paths, ros = [], False
+    for i, arg in enumerate(argv):
+        if arg == '--ros-args':
+            ros = True
+        elif arg == '--':
+            ros = False
+        elif ros and arg == '--params-file' and i + 1 < len(argv):
+            paths.append(argv[i + 1])
+    return paths
+
+
+def sections_for(document, fully_qualified_name):
+    """Keys of a params-file ``document`` that apply to the node, by rcl's rule: a
+    key is a fully qualified node name (a bare name is in the root namespace, so
+    ``sernn_ident`` does not apply to ``/arm1/sernn_ident``) where ``*`` matches
+    one name token and ``**`` any number (``/**`` applies to every node)."""
+    keys = []
+    for key in (document or {}) if isinstance(document, dict) else ():
+        pattern = '/' + str(key).lstrip('/')
+        regex = re.escape(pattern).replace(r'/\*\*', '(/[^/]+)*').replace(r'\*', '[^/]*')
+        if re.fullmatch(regex, fully_qualified_name):
+            keys.append(key)
+    return keys
+
+
+def warn_undeclared(node, argv=None):
+    """Log one warning naming the params-file parameters ``node`` did not declare,
+    and one per params file that holds no section for this node (written for
+    another node name: every value in it would be ignored)."""
     unknown = sorted(set(node._parameter_overrides) - set(node._parameters))
     if unknown:
         node.get_logger().warn(
             f'parameters {unknown} are not parameters of this node and are ignored '
             f'(declared: {sorted(node._parameters)})')
+    for path in params_files(sys.argv if argv is None else argv):
+        try:
+            with open(path) as stream:
+                document = yaml.safe_load(stream)
+        except (OSError, yaml.YAMLError):
+            continue                    # rcl has refused such a file already
+        if isinstance(document, dict) and not sections_for(
+                document, node.get_fully_qualified_name()):
+            node.get_logger().warn(
+                f'params file {path!r} has no section for this node '
+                f'({node.get_fully_qualified_name()!r}; it has {sorted(map(str, document))}): '
+                "none of its values apply; key it by the node's name or '/**'")
     return unknown
 
 
