@@ -266,6 +266,11 @@ CASES = [
     ('record without topics', ['record', '-o', 'ROOT/out'], 2, ['required', 'topics']),
     ('report without a bag', ['report'], 2, ['required', 'bag']),
     ('unknown command', ['frobnicate'], 2, ["'frobnicate'", 'report']),
+    ('sweep --seeds -1', ['sweep', '--seeds', '-1', '--out', 'ROOT/sweep_out'], 2,
+     ['--seeds', "'-1'", 'integer >= 1']),
+    ('sweep --duration 0', ['sweep', '--duration', '0', '--out', 'ROOT/sweep_out'], 2,
+     ['--duration', "'0'", 'number > 0']),
+    ('sweep: unknown option', ['sweep', '--bogus'], 2, ['--bogus', 'sernn-experiment sweep']),
 ]
 
 

@@ -14,7 +14,7 @@ from mcap.exceptions import McapError
 import yaml
 
 __all__ = ['CommandParser', 'InputError', 'INPUT_ERRORS', 'non_negative_int',
-           'one_line', 'positive_float', 'run_command', 'split_debug']
+           'one_line', 'positive_float', 'positive_int', 'run_command', 'split_debug']
 
 
 class InputError(ValueError):
@@ -41,6 +41,17 @@ def positive_float(text):
         value = float('nan')
     if not 0 < value < float('inf'):
         raise argparse.ArgumentTypeError(f'{text!r} is not allowed; expected a number > 0')
+    return value
+
+
+def positive_int(text):
+    """argparse type: an integer >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f'{text!r} is not allowed; expected an integer >= 1')
     return value
 
 

@@ -19,7 +19,6 @@ worst per condition and controller) into ``--out``; progress on stderr.
 Workers (at most 2) run under ``nice``.
 """
 
-import argparse
 import json
 import math
 import os
@@ -31,6 +30,8 @@ from pathlib import Path
 import numpy as np
 
 from sernn_ident import strict_json
+
+from sernn_experiment.cli_errors import CommandParser, positive_float, positive_int
 
 from sernn_experiment.sweep_catalogue import (
     ABLATIONS, ALL_CONTROLLERS, CONDITIONS, CONTROLLERS, REFERENCES)
@@ -215,15 +216,15 @@ def markdown(rows, header, ref_rows=()):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    parser = CommandParser(prog='sernn-experiment sweep', description=__doc__.split('\n')[0])
     parser.add_argument('--quick', action='store_true',
                         help='3 seeds, 6 s runs (a smoke test of the whole pipeline)')
-    parser.add_argument('--seeds', type=int, default=50, help='seeds 1..N (default 50)')
-    parser.add_argument('--duration', type=float, default=20.0, help='run length [s]')
-    parser.add_argument('--workers', type=int, default=2, help='processes (at most 2)')
+    parser.add_argument('--seeds', type=positive_int, default=50, help='seeds 1..N (default 50)')
+    parser.add_argument('--duration', type=positive_float, default=20.0, help='run length [s]')
+    parser.add_argument('--workers', type=positive_int, default=2, help='processes (at most 2)')
     parser.add_argument('--ablation', action='store_true',
                         help='add the one-measure-on / one-measure-off controllers')
-    parser.add_argument('--ablation-seeds', type=int, default=None,
+    parser.add_argument('--ablation-seeds', type=positive_int, default=None,
                         help='seeds for the ablation controllers (default: --seeds)')
     parser.add_argument('--controllers', nargs='*', default=None,
                         help=f'subset of {list(ALL_CONTROLLERS)}')
