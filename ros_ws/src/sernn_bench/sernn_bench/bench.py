@@ -24,7 +24,6 @@ the summary are in :mod:`sernn_bench.bench_report`, the figures in
 """
 
 import argparse
-import json
 import sys
 import time
 from pathlib import Path
@@ -32,7 +31,8 @@ from pathlib import Path
 import numpy as np
 
 from sernn_bench.bench_plots import figure_case
-from sernn_bench.bench_report import fmt, jsonable, METHODS, report_markdown, THESIS_CLAIM
+from sernn_bench.bench_report import fmt, METHODS, report_markdown, THESIS_CLAIM
+from sernn_ident import strict_json
 from sernn_ident.benchmarks import PLANTS, benchmark_data
 from sernn_ident.config import load_preset
 from sernn_ident.network import build_network
@@ -164,7 +164,7 @@ def reproduce(args):
     _progress('[4/4] writing summary.json and report.md')
     summary['elapsed_s'] = time.time() - t_start
     with open(out / 'summary.json', 'w') as fh:
-        json.dump(jsonable(summary), fh, indent=1)
+        fh.write(strict_json.dumps(summary) + '\n')
     report = report_markdown(summary)
     with open(out / 'report.md', 'w') as fh:
         fh.write(report)
@@ -211,7 +211,7 @@ def sensitivity(args):
     if args.out:
         Path(args.out).mkdir(parents=True, exist_ok=True)
         with open(Path(args.out) / 'sensitivity.json', 'w') as fh:
-            json.dump(jsonable(rows), fh, indent=1)
+            fh.write(strict_json.dumps(rows) + '\n')
     return 0
 
 
@@ -251,7 +251,7 @@ def variants(args):
     if args.out:
         Path(args.out).mkdir(parents=True, exist_ok=True)
         with open(Path(args.out) / 'variants.json', 'w') as fh:
-            json.dump(jsonable(rows), fh, indent=1)
+            fh.write(strict_json.dumps(rows) + '\n')
     return 0
 
 

@@ -1,11 +1,11 @@
-"""The report of ``sernn-bench reproduce``: ``report.md`` and the JSON form of ``summary.json``.
+"""The report of ``sernn-bench reproduce``: the tables of ``report.md``.
 
 :func:`report_markdown` writes the tables of the chapter-6 reproduction
 (per method the entries of tables 6.1-6.10, the random-seed success rates,
 the ablation and the readings of the MRLS term and the VFF rule, the PUMA
 identification of 5.4.6) from the summary that
-:func:`sernn_bench.bench.reproduce` collects; :func:`jsonable` turns that
-summary into plain JSON types (non-finite floats as strings).
+:func:`sernn_bench.bench.reproduce` collects (``summary.json`` is written by
+:mod:`sernn_ident.strict_json`: a non-finite number is ``null``).
 """
 
 import numpy as np
@@ -13,7 +13,7 @@ import numpy as np
 from sernn_ident.benchmarks import PLANTS
 from sernn_ident.weights import WEIGHT_SETS
 
-__all__ = ['METHODS', 'THESIS_CLAIM', 'fmt', 'jsonable', 'report_markdown']
+__all__ = ['METHODS', 'THESIS_CLAIM', 'fmt', 'report_markdown']
 
 #: The compared methods, in the report's order.
 METHODS = ('conventional', 'proposed', 'recommended')
@@ -38,20 +38,6 @@ def fmt(x, nd=3):
     if isinstance(x, float) and not np.isfinite(x):
         return 'inf'
     return f'{x:.{nd}g}'
-
-
-def jsonable(o):
-    if isinstance(o, dict):
-        return {str(k): jsonable(v) for k, v in o.items()}
-    if isinstance(o, (list, tuple)):
-        return [jsonable(v) for v in o]
-    if isinstance(o, (np.floating, float)):
-        return float(o) if np.isfinite(o) else str(float(o))
-    if isinstance(o, np.integer):
-        return int(o)
-    if isinstance(o, np.bool_):
-        return bool(o)
-    return o
 
 
 def report_markdown(summary):
