@@ -9,9 +9,10 @@ import scipy.linalg
 from sernn_bench import learners_bench
 from sernn_bench.learners_bench import last30_nrmse
 from sernn_ident import online
-from sernn_ident.learners import AffineScaling, EchoStateNetwork, EkfRnn, KernelRls, ScaledLearner
+from sernn_ident.learners import EchoStateNetwork, EkfRnn, KernelRls, ScaledLearner
 from sernn_ident.linear_baselines import ArxRls, Persistence
 from sernn_ident.online import run_online, score
+from sernn_ident.scaling import SignalScaling
 
 
 def _linear_plant(seed, n=600):
@@ -204,7 +205,7 @@ def test_scaled_arx_predicts_as_the_unscaled_one_in_the_data_units():
     # ARX with bias is affine-equivariant: the scaling hook must map predictions back.
     u, y = _linear_plant(seed=6)
     u2, y2 = 50.0 * u + 3.0, 1e3 * y - 20.0
-    sc = AffineScaling.from_warmup(u2, y2)
+    sc = SignalScaling.from_warmup(u2, y2)
     plain = run_online(ArxRls(1, 1, 1, 1, forgetting=1.0, p0=1e8), u, y)
     scaled = run_online(ScaledLearner(ArxRls(1, 1, 1, 1, forgetting=1.0, p0=1e8), sc), u2, y2)
     np.testing.assert_allclose(scaled['yhat'][50:], 1e3 * plain['yhat'][50:] - 20.0,
@@ -213,10 +214,10 @@ def test_scaled_arx_predicts_as_the_unscaled_one_in_the_data_units():
 
 def test_warmup_scaling_reads_only_the_warmup_window():
     u, y = _linear_plant(seed=7)
-    a = AffineScaling.from_warmup(u, y, fraction=0.2)
+    a = SignalScaling.from_warmup(u, y, fraction=0.2)
     y_late = y.copy()
     y_late[200:] *= 100.0
-    b = AffineScaling.from_warmup(u, y_late, fraction=0.2)
+    b = SignalScaling.from_warmup(u, y_late, fraction=0.2)
     assert np.array_equal(a.y_scale, b.y_scale) and np.array_equal(a.y_offset, b.y_offset)
     np.testing.assert_allclose(a.y_offset, y[:120].mean(axis=0))
     np.testing.assert_allclose(a.y_scale, 2 * y[:120].std(axis=0))

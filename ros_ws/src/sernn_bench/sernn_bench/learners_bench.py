@@ -5,7 +5,7 @@
 
 Every learner identifies every system online, one-step-ahead, through
 :func:`sernn_ident.online.run_online` (``yhat(k+1) = model.step(y(k), u(k))``),
-behind the same :class:`~sernn_ident.learners.scaling.AffineScaling` of the
+behind the same :class:`~sernn_ident.scaling.SignalScaling` of the
 data, and is scored the same way:
 
 * NRMSE: over the last 30 % of the samples, RMS error / std of y, per output
@@ -31,13 +31,13 @@ import numpy as np
 from sernn_ident import strict_json
 from sernn_ident.benchmarks import benchmark_data
 from sernn_ident.config import load_preset
-from sernn_ident.learners import AffineScaling, EchoStateNetwork, EkfRnn, KernelRls, ScaledLearner
+from sernn_ident.learners import EchoStateNetwork, EkfRnn, KernelRls, ScaledLearner
 from sernn_ident.learners.api import upper_triangle
 from sernn_ident.learners.gru import torch_available
 from sernn_ident.linear_baselines import ArxRls, Persistence
 from sernn_ident.network import build_network
 from sernn_ident.online import SS_FRACTION, run_online
-from sernn_ident.scaling import robust_range
+from sernn_ident.scaling import SignalScaling
 from sernn_ident.suite_systems import SYSTEMS as SUITE_SYSTEMS
 
 TARGET_RATIO = 1.10          # the issue's target: recommended within 10 % of the best NRMSE
@@ -79,9 +79,7 @@ def _auto(u, y):
     ``recommended`` preset's warm-up window, onto its ``scaling_target``), for every learner."""
     cfg = load_preset('recommended')
     window = cfg.scaling_warmup
-    u_offset, u_scale = robust_range(u[:window], cfg.scaling_target)
-    y_offset, y_scale = robust_range(y[:window], cfg.scaling_target)
-    return AffineScaling(u_offset, u_scale, y_offset, y_scale)
+    return SignalScaling.from_window(u[:window], y[:window], cfg.scaling_target)
 
 
 #: ``auto`` (default): one map, the identifier's own rule, for every learner (the SERNN
@@ -90,8 +88,8 @@ def _auto(u, y):
 #: ``warmup``: mean and 2 std of the first 20 %.
 SCALINGS = {
     'auto': _auto,
-    'none': lambda u, y: AffineScaling.identity(u.shape[1], y.shape[1]),
-    'warmup': AffineScaling.from_warmup,
+    'none': lambda u, y: SignalScaling.identity(y.shape[1], u.shape[1]),
+    'warmup': SignalScaling.from_warmup,
 }
 
 

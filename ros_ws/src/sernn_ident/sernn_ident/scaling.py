@@ -101,6 +101,40 @@ class SignalScaling:
                 raise ValueError(f'{name}={v.tolist()!r} is not allowed; expected finite '
                                  'values (scales > 0)')
 
+    @classmethod
+    def identity(cls, n_outputs, n_inputs):
+        """No scaling (the thesis's units)."""
+        return cls(np.zeros(n_outputs), np.ones(n_outputs), np.zeros(n_inputs),
+                   np.ones(n_inputs))
+
+    @classmethod
+    def from_warmup(cls, u, y, fraction=0.2, spread=2.0):
+        """Offsets = mean, scales = ``spread`` x std over the first ``fraction`` of a record.
+
+        Only the warm-up window is read, so the scored window (the last 30 %)
+        never informs the map; a channel constant over the window gets scale 1.
+        """
+        u = np.asarray(u, dtype=float).reshape(len(u), -1)
+        y = np.asarray(y, dtype=float).reshape(len(y), -1)
+        n = max(2, int(np.ceil(fraction * len(y))))
+
+        def stats(x):
+            mu = x[:n].mean(axis=0)
+            sd = spread * x[:n].std(axis=0)
+            return mu, np.where(sd > 1e-12 * np.maximum(1.0, np.abs(mu)), sd, 1.0)
+
+        return cls(*stats(y), *stats(u))
+
+    @classmethod
+    def from_window(cls, u, y, target):
+        """The ``auto`` map (:func:`robust_range`) of the records ``u``, ``y``."""
+        return cls(*robust_range(y, target), *robust_range(u, target))
+
+    def is_identity(self):
+        """True when every offset is 0 and every scale 1."""
+        return bool(np.all(self.u_offset == 0) and np.all(self.u_scale == 1)
+                    and np.all(self.y_offset == 0) and np.all(self.y_scale == 1))
+
     def scale_y(self, y):
         """``(y - y_offset) / y_scale``."""
         return (np.asarray(y, dtype=float) - self.y_offset) / self.y_scale

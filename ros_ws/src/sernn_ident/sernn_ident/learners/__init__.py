@@ -6,13 +6,13 @@
 * :class:`GruTbptt` (torch, optional: ``sernn_ident.learners.gru``).
 
 Linear ARX-RLS and persistence are :mod:`sernn_ident.linear_baselines`.
-:class:`AffineScaling` / :class:`ScaledLearner` give every learner the same
-scaled data.
+:class:`ScaledLearner` puts any learner behind the identifier's own
+:class:`sernn_ident.scaling.SignalScaling`, so all see the same scaled data.
 """
 
 from sernn_ident.learners.ekf_rnn import EkfRnn
 from sernn_ident.learners.esn import EchoStateNetwork
 from sernn_ident.learners.krls import KernelRls
-from sernn_ident.learners.scaling import AffineScaling, ScaledLearner
+from sernn_ident.learners.scaling import ScaledLearner
 
-__all__ = ['AffineScaling', 'EchoStateNetwork', 'EkfRnn', 'KernelRls', 'ScaledLearner']
+__all__ = ['EchoStateNetwork', 'EkfRnn', 'KernelRls', 'ScaledLearner']
