@@ -10,7 +10,8 @@ itself from a message: the joint set (names, hence n) is a parameter.
 
 Stamps are judged by :class:`StampOrder` (one rule set for states at the
 identifier and the controller, commands at the simulator): see its
-docstring for the rules of duplicate, old, future and restarted stamps.
+docstring for the rules of duplicate, old, future and restarted stamps, and
+docs/wire_protocol.md for the whole protocol.
 """
 
 import numpy as np
