@@ -48,7 +48,9 @@ def test_killed_node_restarts_and_the_loop_resumes(launch, test_node, tmp_path, 
     before = len(states)
     restarted, stats = _start(launch, victim, tmp_path, 'second')
     # the loop goes on: 100 more states than at the kill, answered by a live controller
-    wait_for(lambda: len(states) >= before + 100, 120.0, what='100 states after the restart')
+    def new_stamps():
+        return len({stamp_to_ns(m.header.stamp) for m in states.messages[before:]})
+    wait_for(lambda: new_stamps() >= 100, 120.0, what='100 new samples after the restart')
     stamps = [stamp_to_ns(m.header.stamp) for m in states.messages[before:]]
     if victim == 'puma_sim':
         assert 0 in stamps, 'the restarted sim starts again at stamp 0'

@@ -7,7 +7,12 @@ labels to ``layout.dim`` (a forward controller ignores the layout)::
 
     dim[0].label = 'torque'                   size = stride = n
     dim[1].label = 'stamp_ns=<int>'           size = stride = 0
-                   the header stamp of the /joint_states sample k answered
+                   the header stamp of the /joint_states sample k answered,
+                   written with 20 digits (leading zeros): every command of
+                   a run has the same layout, so its CDR alignment padding
+                   falls on the same bytes (the serializer does not clear
+                   padding; with a growing label equal runs gave unequal
+                   bytes)
     dim[2].label = 'source=<text>'            size = stride = 0
                    the sender: its fully qualified node name (ROS node
                    names are unique in a graph; a restarted controller
@@ -29,7 +34,8 @@ def encode_command(torques, stamp_ns, source):
     msg = Float64MultiArray(data=data)
     msg.layout.dim = [
         MultiArrayDimension(label='torque', size=len(data), stride=len(data)),
-        MultiArrayDimension(label=f'{STAMP_PREFIX}{int(stamp_ns)}', size=0, stride=0),
+        MultiArrayDimension(label=f'{STAMP_PREFIX}{int(stamp_ns):020d}', size=0,
+                            stride=0),
         MultiArrayDimension(label=f'{SOURCE_PREFIX}{source}', size=0, stride=0)]
     return msg
 
@@ -44,7 +50,7 @@ def command_header(msg):
         label = dim.label
         if label.startswith(STAMP_PREFIX) and stamp is None:
             text = label[len(STAMP_PREFIX):]
-            if text.isdigit() and len(text) < 20:
+            if text.isdigit() and len(text) <= 20:
                 stamp = int(text)
         elif label.startswith(SOURCE_PREFIX) and source is None:
             source = label[len(SOURCE_PREFIX):] or None
