@@ -47,7 +47,8 @@ def test_killed_node_restarts_and_the_loop_resumes(launch, test_node, tmp_path, 
     process.wait(timeout=10.0)
     before = len(states)
     restarted, stats = _start(launch, victim, tmp_path, 'second')
-    # the loop goes on: 100 more states than at the kill, answered by a live controller
+
+    # the loop goes on: 100 new samples after the kill (the sim's resends are not new)
     def new_stamps():
         return len({stamp_to_ns(m.header.stamp) for m in states.messages[before:]})
     wait_for(lambda: new_stamps() >= 100, 120.0, what='100 new samples after the restart')
