@@ -120,9 +120,9 @@ class SernnIdentNode(Node):
             reference_qos = QoSProfile(depth=100, history=HistoryPolicy.KEEP_ALL,
                                        reliability=ReliabilityPolicy.RELIABLE,
                                        durability=DurabilityPolicy.TRANSIENT_LOCAL)
-            subscription = self.create_subscription(
+            self.reference_subscription = self.create_subscription(
                 JointState, '/loq_controller/reference', self.on_reference, reference_qos)
-            self.reference_topic = subscription.topic_name
+            self.reference_topic = self.reference_subscription.topic_name
             self.create_timer(0.005, self._process_pending,
                               clock=Clock(clock_type=ClockType.STEADY_TIME))
         # On the node clock: with use_sim_time, diagnostics follow the simulation
@@ -168,6 +168,11 @@ class SernnIdentNode(Node):
     # -- the online step -----------------------------------------------------
 
     def on_reference(self, msg):
+        if self._store_reference(msg):
+            self._process_pending()
+
+    def _store_reference(self, msg):
+        """Check and keep the y_des of one reference message; True if it was kept."""
         problem = joint_state_problem(
             msg, self.joint_names, {'velocity': self.params['max_abs_velocity'],
                                     'position': None, 'effort': None},
@@ -176,15 +181,25 @@ class SernnIdentNode(Node):
             self.rejections.reject('references', problem)
             self.get_logger().warn(f'{self.reference_topic} rejected ({problem})',
                                    throttle_duration_sec=1.0)
-            return
+            return False
         stamp = stamp_to_ns(msg.header.stamp)
         if stamp in self.references:
             self.rejections.reject('references', 'duplicate')   # the first one is kept
-            return
+            return False
         self.references[stamp] = np.asarray(msg.velocity, dtype=float)
         while len(self.references) > 1000:
             self.references.popitem(last=False)
-        self._process_pending()
+        return True
+
+    def _take_delivered_references(self):
+        """Keep every reference DDS has delivered but the executor has not dispatched."""
+        sub = self.reference_subscription
+        while True:
+            with sub.handle:
+                taken = sub.handle.take_message(sub.msg_type, sub.raw)
+            if taken is None:
+                return
+            self._store_reference(taken[0])
 
     def _reference_for(self, stamp):
         """y_des of the reference stamped ``stamp`` (to 1 us, for rounding); None if none."""
@@ -251,6 +266,11 @@ class SernnIdentNode(Node):
                 publishing = self.count_publishers(self.reference_topic) > 0
                 if publishing and waited < self.params['reference_timeout']:
                     return
+                # After a stall the executor may hand over a newer state (or this timer)
+                # before the reference that is already delivered: take those first.
+                self._take_delivered_references()
+                y_des = self._reference_for(stamp)
+            if y_des is None:
                 self.missing_references += 1
                 self.get_logger().warn(
                     f'no reference for the sample stamped {stamp} ns: updating without '
