@@ -4,8 +4,20 @@
 puma_sim:
   ros__parameters:
     # arm: 'puma3' = the 3-joint closed form of thesis Appendix A (plant of ch. 7); 'puma600'
-    # = the six-joint PUMA 600 of chapter 2 (tables 2.2-2.4)
+    # = the six-joint PUMA 600 of chapter 2 (tables 2.2-2.4); 'urdf' = the URDF of
+    # robot_description or urdf_path; or a robot of example-robot-data
+    # (requirements/arms.txt): ur3, ur5, ur10, panda, xarm7, z1
     arm_model: puma3
+    # arm_model 'urdf': the URDF XML (fixed base; non-revolute joints are locked)
+    robot_description: ''
+    # arm_model 'urdf' without robot_description: path of a URDF file
+    urdf_path: ''
+    # URDF arms: comma-separated joints to lock at their neutral position, besides the non-
+    # revolute ones (gripper fingers)
+    locked_joints: ''
+    # URDF arms: link whose origin carries the payload; '' = the link fixed to the last joint
+    # farthest from it (flange / tool frame)
+    payload_link: ''
     # joint names in command/state order, one per joint, unique
     joint_names: [joint_1, joint_2, joint_3]
     # sample period Ts [s] (thesis 2.8.1: 0.01)
@@ -40,9 +52,9 @@ puma_sim:
     payload_pickup_time: 3.0
     # time [s] the payload is released (after the pick-up); < 0 = never
     payload_release_time: -1.0
-    # viscous friction coefficients [N m s/rad], 1 or n values
+    # viscous friction coefficients [N m s/rad], 1 or n values (URDF: damping)
     viscous_friction: [0.0, 0.0, 0.0]
-    # Coulomb friction torques [N m] (tau_f = -F sign(qd)), 1 or n values
+    # Coulomb friction torques [N m] (tau_f = -F sign(qd)), 1 or n values (URDF: friction)
     coulomb_friction: [0.0, 0.0, 0.0]
     # external disturbance torque [N m] added at the joints, 1 or n values
     disturbance_torque: [0.0, 0.0, 0.0]
@@ -51,7 +63,7 @@ puma_sim:
     # disturbance off from this time [s]; < 0 = never
     disturbance_end_time: -1.0
     # actuator torque limits [N m], commands are saturated to +-limit and counted (default:
-    # PUMA 560 peak torques; the thesis gives none), 1 or n values
+    # URDF effort; PUMAs: PUMA 560 peak torques, the thesis gives none), 1 or n values
     effort_limit: [97.6, 186.4, 89.4]
     # 'lockstep' = publish state k, wait for the command u(k), step (deterministic);
     # 'realtime' = step on a wall-clock timer, zero-order hold

@@ -26,6 +26,9 @@ Inertia convention: :func:`inertia_from_pseudo_inertia` turns
 ``Inertia(m, c, I_c)`` with ``I_c`` about the centre of mass.
 """
 
+import functools
+from pathlib import Path
+
 import numpy as np
 import pinocchio as pin
 
@@ -213,15 +216,19 @@ class ArmModel:
         return kinetic + potential
 
 
-def make_arm(name='puma3', payload=0.0):
-    """Factory: an :class:`ArmModel` by name.
+#: Arms built into the simulator (no URDF needed).
+BUILT_IN_ARMS = ('puma3', 'puma600')
 
-    Parameters
-    ----------
-    name : {'puma3', 'puma600'}
-        'puma3': Appendix A (payload at link frame 3 origin); 'puma600': the
-        six-joint arm of chapter 2 (payload at link frame 6 origin).
+
+def built_in_arm(name):
+    """:class:`~puma_sim.urdf_arm.ArmDescription` of a built-in arm.
+
+    Effort limits: the PUMA 560 peak torques (:data:`DEFAULT_EFFORT_LIMIT`,
+    not thesis values); the thesis gives no velocity or position limits (inf);
+    no friction.
     """
+    from .arm_parameters import DEFAULT_EFFORT_LIMIT
+    from .urdf_arm import ArmDescription
     if name == 'puma3':
         model = build_arm_model(0.0)
         joint_id, lMp = 3, dh_placement(*appendix_a_dh()[2])
@@ -230,5 +237,77 @@ def make_arm(name='puma3', payload=0.0):
         model = build_puma600_model(0.0)
         joint_id, lMp = PAYLOAD_JOINT, payload_placement()
     else:
-        raise ValueError(f"arm_model: '{name}' is not one of 'puma3', 'puma600'")
-    return ArmModel(model, joint_id, lMp, payload)
+        raise ValueError(f"arm_model: '{name}' is not one of {list(BUILT_IN_ARMS)}")
+    n = model.nv
+    inf = np.full(n, np.inf)
+    return ArmDescription(
+        name=name, model=model, joint_names=tuple(model.names[1:]),
+        effort_limit=np.array(DEFAULT_EFFORT_LIMIT[:n], dtype=float), velocity_limit=inf,
+        lower_position_limit=-inf, upper_position_limit=inf.copy(), damping=np.zeros(n),
+        friction=np.zeros(n), payload_joint=joint_id, payload_placement=lMp)
+
+
+@functools.lru_cache(maxsize=16)
+def describe_arm(arm_model='puma3', robot_description='', urdf_path='', locked_joints=(),
+                 payload_link=''):
+    """The :class:`~puma_sim.urdf_arm.ArmDescription` an arm's parameters name.
+
+    Parameters
+    ----------
+    arm_model : str
+        'puma3' or 'puma600' (built in); 'urdf' = the URDF of
+        ``robot_description`` (XML) or else ``urdf_path`` (file); or a robot
+        of ``example-robot-data`` by name (:data:`puma_sim.urdf_arm.EXAMPLE_ROBOTS`).
+    locked_joints, payload_link
+        See :func:`puma_sim.urdf_arm.load_urdf_arm` (URDF arms only).
+
+    Raises
+    ------
+    ValueError
+        unknown arm, missing or unreadable URDF, robot package not installed.
+    """
+    from .urdf_arm import EXAMPLE_LOCKED, EXAMPLE_ROBOTS, example_robot_urdf, load_urdf_arm
+    if arm_model in BUILT_IN_ARMS:
+        return built_in_arm(arm_model)
+    if arm_model == 'urdf':
+        if robot_description:
+            xml, name = robot_description, 'robot_description'
+        elif urdf_path:
+            try:
+                xml, name = Path(urdf_path).read_text(), Path(urdf_path).stem
+            except OSError as error:
+                raise ValueError(f"urdf_path '{urdf_path}': cannot read it ({error})") from None
+        else:
+            raise ValueError("arm_model 'urdf' needs robot_description (URDF XML) or urdf_path")
+    elif arm_model in EXAMPLE_ROBOTS:
+        try:
+            xml, name = example_robot_urdf(arm_model).read_text(), arm_model
+            locked_joints = (*locked_joints, *EXAMPLE_LOCKED.get(arm_model, ()))
+        except LookupError as error:
+            raise ValueError(str(error)) from None
+    else:
+        raise ValueError(f"arm_model: '{arm_model}' is not one of "
+                         f"{[*BUILT_IN_ARMS, 'urdf', *EXAMPLE_ROBOTS]}")
+    return load_urdf_arm(xml, name, tuple(locked_joints), payload_link)
+
+
+describe_arm.__doc__ += '''
+    Cached (arguments hashable: ``locked_joints`` a tuple); the description is
+    shared, so copy its model (``fresh_model``) before changing it.
+'''
+
+
+def make_arm(name='puma3', payload=0.0, description=None):
+    """Factory: an :class:`ArmModel` by name, or of ``description``.
+
+    Parameters
+    ----------
+    name : str
+        'puma3': Appendix A (payload at link frame 3 origin); 'puma600': the
+        six-joint arm of chapter 2 (payload at link frame 6 origin); a robot
+        of ``example-robot-data`` (:func:`describe_arm`).
+    description : puma_sim.urdf_arm.ArmDescription, optional
+        Used instead of ``name`` (a URDF arm).
+    """
+    arm = description if description is not None else describe_arm(name)
+    return ArmModel(arm.fresh_model(), arm.payload_joint, arm.payload_placement, payload)

@@ -7,7 +7,8 @@ validates a dict of them (the in-process loop uses the same path), raising
 ``ValueError`` messages that name the parameter, the value and what is allowed.
 
 Per-joint arrays accept 1 value (used for every joint) or n values.  Model
-dependent defaults (joint names, effort limits) follow ``arm_model``.
+dependent defaults (joint names, effort limits, friction) follow the arm
+(``arm_model``, and for URDF arms ``robot_description`` / ``urdf_path``).
 """
 
 from dataclasses import dataclass, field, fields
@@ -15,26 +16,59 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 from sernn_node_common.parameter_table import ParameterError, ParameterSpec, check_value
 
-from .arm_parameters import DEFAULT_EFFORT_LIMIT
+from .arm_model import BUILT_IN_ARMS, describe_arm
 from .integrators import INTEGRATORS
+from .urdf_arm import EXAMPLE_ROBOTS
 
-ARM_MODELS = {'puma3': 3, 'puma600': 6}
+#: Values of ``arm_model``: built in, 'urdf' (robot_description / urdf_path), by name.
+ARM_MODELS = (*BUILT_IN_ARMS, 'urdf', *EXAMPLE_ROBOTS)
+#: The parameters that say which arm (declared first: they set the other defaults).
+ARM_PARAMETERS = ('arm_model', 'robot_description', 'urdf_path', 'locked_joints',
+                  'payload_link')
 MODES = ('lockstep', 'realtime')
 SAFE_STOPS = ('brake', 'zero_torque')
 #: substeps used when the parameter is 0
 DEFAULT_SUBSTEPS = {'rk4': 4, 'euler': 1}
 
 
-def parameter_specs(arm_model='puma3'):
-    """The parameter table, with defaults for ``arm_model``; list of ParameterSpec."""
-    n = ARM_MODELS.get(arm_model, 3)
+def arm_of(values):
+    """The :class:`~puma_sim.urdf_arm.ArmDescription` named by ``values``' arm parameters."""
+    get = {name: values.get(name, '') for name in ARM_PARAMETERS}
+    locked = tuple(j.strip() for j in get['locked_joints'].split(',') if j.strip())
+    try:
+        return describe_arm(get['arm_model'] or 'puma3', get['robot_description'],
+                            get['urdf_path'], locked, get['payload_link'])
+    except ValueError as error:
+        raise ParameterError('arm_model', get['arm_model'] or 'puma3', str(error)) from None
+
+
+def parameter_specs(arm_model='puma3', arm=None):
+    """The parameter table, defaults for ``arm`` (or the built-in ``arm_model``).
+
+    ``arm``: :class:`~puma_sim.urdf_arm.ArmDescription` (:func:`arm_of`);
+    joint names, effort limits, damping and friction default to its values.
+    """
+    arm = arm if arm is not None else describe_arm(
+        arm_model if arm_model in BUILT_IN_ARMS else 'puma3')
     S = ParameterSpec
     return [
         S('arm_model', 'string', 'puma3',
           "arm: 'puma3' = the 3-joint closed form of thesis Appendix A (plant of ch. 7); "
-          "'puma600' = the six-joint PUMA 600 of chapter 2 (tables 2.2-2.4)",
-          choices=tuple(ARM_MODELS)),
-        S('joint_names', 'string_array', [f'joint_{i + 1}' for i in range(n)],
+          "'puma600' = the six-joint PUMA 600 of chapter 2 (tables 2.2-2.4); 'urdf' = the "
+          "URDF of robot_description or urdf_path; or a robot of example-robot-data "
+          f"(requirements/arms.txt): {', '.join(EXAMPLE_ROBOTS)}",
+          choices=ARM_MODELS),
+        S('robot_description', 'string', '',
+          "arm_model 'urdf': the URDF XML (fixed base; non-revolute joints are locked)"),
+        S('urdf_path', 'string', '',
+          "arm_model 'urdf' without robot_description: path of a URDF file"),
+        S('locked_joints', 'string', '',
+          'URDF arms: comma-separated joints to lock at their neutral position, besides '
+          'the non-revolute ones (gripper fingers)'),
+        S('payload_link', 'string', '',
+          "URDF arms: link whose origin carries the payload; '' = the link fixed to the "
+          'last joint farthest from it (flange / tool frame)'),
+        S('joint_names', 'string_array', list(arm.joint_names),
           'joint names in command/state order, one per joint, unique'),
         S('sample_time', 'double', 0.01, 'sample period Ts [s] (thesis 2.8.1: 0.01)',
           low=1e-4, high=1.0),
@@ -71,11 +105,12 @@ def parameter_specs(arm_model='puma3'):
         S('payload_release_time', 'double', -1.0,
           'time [s] the payload is released (after the pick-up); < 0 = never',
           low=-1.0, high=1e7),
-        S('viscous_friction', 'double_array', [0.0],
-          'viscous friction coefficients [N m s/rad], 1 or n values', low=0.0, high=1e4),
-        S('coulomb_friction', 'double_array', [0.0],
-          'Coulomb friction torques [N m] (tau_f = -F sign(qd)), 1 or n values',
+        S('viscous_friction', 'double_array', _short(arm.damping),
+          'viscous friction coefficients [N m s/rad], 1 or n values (URDF: damping)',
           low=0.0, high=1e4),
+        S('coulomb_friction', 'double_array', _short(arm.friction),
+          'Coulomb friction torques [N m] (tau_f = -F sign(qd)), 1 or n values '
+          '(URDF: friction)', low=0.0, high=1e4),
         S('disturbance_torque', 'double_array', [0.0],
           'external disturbance torque [N m] added at the joints, 1 or n values',
           low=-1e4, high=1e4),
@@ -83,9 +118,10 @@ def parameter_specs(arm_model='puma3'):
           low=0.0, high=1e7),
         S('disturbance_end_time', 'double', -1.0,
           'disturbance off from this time [s]; < 0 = never', low=-1.0, high=1e7),
-        S('effort_limit', 'double_array', list(DEFAULT_EFFORT_LIMIT[:n]),
+        S('effort_limit', 'double_array', arm.effort_limit.tolist(),
           'actuator torque limits [N m], commands are saturated to +-limit and counted '
-          '(default: PUMA 560 peak torques; the thesis gives none), 1 or n values',
+          '(default: URDF effort; PUMAs: PUMA 560 peak torques, the thesis gives none), '
+          '1 or n values',
           low=1e-6, high=1e5),
         S('mode', 'string', 'lockstep',
           "'lockstep' = publish state k, wait for the command u(k), step (deterministic); "
@@ -111,6 +147,12 @@ def parameter_specs(arm_model='puma3'):
     ]
 
 
+def _short(values):
+    """A per-joint default as 1 value when all are equal (the file stays readable)."""
+    values = [float(v) for v in values]
+    return values[:1] if len(set(values)) == 1 else values
+
+
 @dataclass(frozen=True, eq=False)
 class SimulatorConfig:
     """Validated simulator (and node) configuration; see :func:`parameter_specs`.
@@ -121,6 +163,10 @@ class SimulatorConfig:
     """
 
     arm_model: str = None
+    robot_description: str = None
+    urdf_path: str = None
+    locked_joints: str = None
+    payload_link: str = None
     joint_names: list = None
     sample_time: float = None
     integrator: str = None
@@ -161,7 +207,11 @@ class SimulatorConfig:
     @property
     def n(self):
         """Number of joints."""
-        return ARM_MODELS[self.arm_model]
+        return len(self.joint_names)
+
+    def arm(self):
+        """The :class:`~puma_sim.urdf_arm.ArmDescription` of this configuration."""
+        return arm_of(self.to_dict())
 
     @classmethod
     def from_dict(cls, params):
@@ -177,12 +227,15 @@ class SimulatorConfig:
         arm_model = params.get('arm_model', 'puma3')
         if arm_model not in ARM_MODELS:
             raise ParameterError('arm_model', arm_model, f'one of {list(ARM_MODELS)}')
-        specs = parameter_specs(arm_model)
+        for spec in parameter_specs()[1:len(ARM_PARAMETERS)]:
+            check_value(spec, params.get(spec.name, spec.default))
+        arm = arm_of(params)
+        specs = parameter_specs(arm_model, arm)
         known = {s.name for s in specs}
         unknown = sorted(set(params) - known)
         if unknown:
             raise ValueError(f'unknown parameter(s) {unknown}; known: {sorted(known)}')
-        n = ARM_MODELS[arm_model]
+        n = arm.n
         values = {s.name: check_value(s, params.get(s.name, s.default), n) for s in specs}
         if values['substeps'] == 0:
             values['substeps'] = DEFAULT_SUBSTEPS[values['integrator']]

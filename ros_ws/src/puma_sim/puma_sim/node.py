@@ -86,7 +86,7 @@ from sernn_node_common.ros_parameters import add_set_callback, declare_table, wa
 from sernn_node_common.stamps import ns_to_stamp, sample_stamp_ns
 from std_msgs.msg import Float64MultiArray
 
-from .config import ARM_MODELS, SimulatorConfig, parameter_specs
+from .config import ARM_PARAMETERS, SimulatorConfig, arm_of, parameter_specs
 from .simulator import ArmSimulator
 
 EXIT_OK = 0
@@ -129,8 +129,8 @@ class PumaSimNode(Node):
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', RELIABLE)
         self.command_sub = self.create_subscription(
             Float64MultiArray, '/effort_controller/commands', self._on_command, RELIABLE)
-        add_set_callback(self, parameter_specs(self.config.arm_model), self._apply_parameter,
-                         self.sim.n)
+        add_set_callback(self, parameter_specs(self.config.arm_model, self.arm),
+                         self._apply_parameter, self.sim.n)
         warn_undeclared(self)
         self._diag_every = max(1, int(round(self.config.diagnostics_period
                                             / self.config.sample_time)))
@@ -152,12 +152,13 @@ class PumaSimNode(Node):
 
     def _declare_and_validate(self):
         """Declare every parameter (arm_model first: it sets the defaults); validate."""
-        arm_spec, *_ = parameter_specs()
-        arm_model = declare_table(self, [arm_spec])['arm_model']
-        specs = parameter_specs(arm_model)
-        values = declare_table(self, specs[1:], n=ARM_MODELS[arm_model])
+        arm_specs = parameter_specs()[:len(ARM_PARAMETERS)]
+        arm_values = declare_table(self, arm_specs)
+        self.arm = arm_of(arm_values)
+        specs = parameter_specs(arm_values['arm_model'], self.arm)
+        values = declare_table(self, specs[len(ARM_PARAMETERS):], n=self.arm.n)
         self.statistics_file = declare_table(self, [STATISTICS_FILE])['statistics_file']
-        return SimulatorConfig.from_dict(dict(values, arm_model=arm_model))
+        return SimulatorConfig.from_dict(dict(values, **arm_values))
 
     def _apply_parameter(self, name, value):
         if name == 'velocity_noise_variance':

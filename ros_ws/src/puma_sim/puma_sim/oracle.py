@@ -17,7 +17,7 @@ class OracleModel:
 
     def __init__(self, config):
         self.config = config
-        self.model = make_arm(config.arm_model)
+        self.model = make_arm(description=config.arm())
         self.model.set_payload(payload_at_sample(config, 0))
 
     @classmethod

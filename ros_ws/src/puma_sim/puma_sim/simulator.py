@@ -63,6 +63,8 @@ class ArmSimulator:
         Sample index.
     Ts : float
         Sample period [s].
+    arm : puma_sim.urdf_arm.ArmDescription
+        Joint names, limits, friction of the arm as described (URDF or built in).
     model : puma_sim.arm_model.ArmModel
         The arm model with the payload of the current sample: ``inertia(q)``
         (n, n), ``nonlinear_effects(q, qd)`` (C + G, (n,)), ``gravity(q)``.
@@ -78,7 +80,8 @@ class ArmSimulator:
         self.config = config if config is not None else SimulatorConfig()
         c = self.config
         self.Ts = c.sample_time
-        self.model = make_arm(c.arm_model)
+        self.arm = c.arm()
+        self.model = make_arm(description=self.arm)
         self.n = self.model.nv
         self.joint_names = list(c.joint_names)
         self._q = np.array(c.initial_position, dtype=float)

@@ -38,9 +38,10 @@ def _as_ros_values(specs, values, n):
 
 def sim_parameters(scenario, state_readers=2, mode='lockstep'):
     """``puma_sim`` parameters of ``scenario`` (noise seed, duration, lockstep)."""
-    from puma_sim.config import ARM_MODELS, parameter_specs
-    arm_model = scenario.sim.get('arm_model', 'puma3')
-    params = _as_ros_values(parameter_specs(arm_model), scenario.sim, ARM_MODELS[arm_model])
+    from puma_sim.config import arm_of, parameter_specs
+    arm = arm_of(scenario.sim)
+    params = _as_ros_values(parameter_specs(scenario.sim.get('arm_model', 'puma3'), arm),
+                            scenario.sim, arm.n)
     params.update(duration=float(scenario.duration), mode=mode,
                   min_state_subscribers=int(state_readers))
     return params
