@@ -123,13 +123,13 @@ class ControllerConfig:
     mode: str = 'loq'
     n_joints: int = 3
     Ts: float = 0.01
-    q0: list = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    q0: list = dataclasses.field(default_factory=lambda: [0.0])
     activation_a: float = 1.0
     activation_b: float = 3.0
     clip_eps: float = 1e-6
-    Q: list = dataclasses.field(default_factory=lambda: [1.0, 1.0, 1.0])
-    R: list = dataclasses.field(default_factory=lambda: [1e-6, 1e-6, 1e-6])
-    rho: list = dataclasses.field(default_factory=lambda: [20.0, 20.0, 20.0])
+    Q: list = dataclasses.field(default_factory=lambda: [1.0])
+    R: list = dataclasses.field(default_factory=lambda: [1e-6])
+    rho: list = dataclasses.field(default_factory=lambda: [20.0])
     torque_limit: list = dataclasses.field(default_factory=lambda: [97.6, 186.4, 89.4])
     clip_torque: bool = True
     reference_prediction: str = 'exact'
@@ -139,10 +139,10 @@ class ControllerConfig:
     velocity_blend: float = 1.0
     pd_kp: list = dataclasses.field(default_factory=lambda: [3000.0, 6000.0, 300.0])
     pd_kd: list = dataclasses.field(default_factory=lambda: [100.0, 200.0, 3.0])
-    pd_ki: list = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    pd_ki: list = dataclasses.field(default_factory=lambda: [0.0])
     pd_integral_limit: float = 50.0
-    ct_kp: list = dataclasses.field(default_factory=lambda: [400.0, 400.0, 400.0])
-    ct_kd: list = dataclasses.field(default_factory=lambda: [40.0, 40.0, 40.0])
+    ct_kp: list = dataclasses.field(default_factory=lambda: [400.0])
+    ct_kd: list = dataclasses.field(default_factory=lambda: [40.0])
     startup: bool = True
     startup_min_time: float = 0.3
     startup_error_threshold: float = 0.3
