@@ -178,7 +178,7 @@ CASES = [
     ('scenario: unknown sim key', ['run', S + 'sim_key.yaml'], 2,
      ['sim_key.yaml', 'sim:', 'velocity_noise_variances', 'velocity_noise_variance']),
     ('scenario: controller value type', ['run', S + 'controller_type.yaml'], 2,
-     ['controller_type.yaml', "pd_kp='high'", 'a number']),
+     ['controller_type.yaml', "'pd_kp' = 'high'", 'finite numbers']),
     ('scenario: derived controller key', ['run', S + 'derived_key.yaml'], 2,
      ['derived_key.yaml', 'controller.Ts', 'derived']),
     ('scenario: missing identifier preset', ['run', S + 'preset.yaml'], 2,
@@ -266,6 +266,11 @@ CASES = [
     ('record without topics', ['record', '-o', 'ROOT/out'], 2, ['required', 'topics']),
     ('report without a bag', ['report'], 2, ['required', 'bag']),
     ('unknown command', ['frobnicate'], 2, ["'frobnicate'", 'report']),
+    ('sweep --seeds -1', ['sweep', '--seeds', '-1', '--out', 'ROOT/sweep_out'], 2,
+     ['--seeds', "'-1'", 'integer >= 1']),
+    ('sweep --duration 0', ['sweep', '--duration', '0', '--out', 'ROOT/sweep_out'], 2,
+     ['--duration', "'0'", 'number > 0']),
+    ('sweep: unknown option', ['sweep', '--bogus'], 2, ['--bogus', 'sernn-experiment sweep']),
 ]
 
 
