@@ -49,12 +49,14 @@ def test_scenario_references_are_within_2_rad_per_s():
     from pathlib import Path
 
     import yaml
+    from sernn_experiment.scenario import load_scenario
     root = Path(__file__).resolve().parents[1] / 'config' / 'scenarios'
     files = sorted(root.glob('*.yaml'))
     assert files, 'no scenarios'
     for path in files:
         sc = yaml.safe_load(path.read_text())
-        ref = Reference.from_dict(sc['reference'], [0.0] * len(sc['reference']['joints']))
+        spec = load_scenario(path).absolute_reference()    # limit-relative: on its arm
+        ref = Reference.from_dict(spec, [0.0] * len(spec['joints']))
         peak = ref.peak_speed(float(sc.get('duration', 20.0)), dt=0.005)
         assert np.all(peak <= 2.05), (path.name, peak)
         assert np.max(peak) >= 0.5, (path.name, peak)

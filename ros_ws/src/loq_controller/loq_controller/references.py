@@ -24,6 +24,13 @@ Profiles (angles in rad, times in s, frequencies in Hz):
 * ``smoothed_steps``: level changes ``[t_i, level_i]`` each done as a
   minimum-jerk transition of ``transition`` seconds starting at t_i.
 
+Relative to the joint limits (``relative_to: joint_limits``, one file for
+several arms): every angle (``amplitude``, the components' amplitudes, the
+via points' and levels' offsets) is a fraction of the joint's half range
+``(upper - lower) / 2``, and the ``joints`` list is cycled over the arm's
+joints (joint j takes entry ``j mod len(joints)``); :func:`resolve_limits`
+turns it into radians for an arm's limits.
+
 ``s(t)`` is an optional onset envelope rising from 0 to 1 as a minimum-jerk
 polynomial over ``onset`` seconds (0: no envelope, the reference starts with
 its full velocity and the arm at rest must catch up).
@@ -50,6 +57,46 @@ def min_jerk_blend(tau):
     s = tau ** 3 * (10.0 - 15.0 * tau + 6.0 * tau ** 2)
     ds = 30.0 * tau ** 2 * (1.0 - tau) ** 2
     return s, ds
+
+
+def resolve_limits(spec, lower, upper):
+    """The reference mapping ``spec`` in radians for joint limits ``lower``, ``upper``.
+
+    A mapping without ``relative_to`` is returned as it is; with
+    ``relative_to: joint_limits`` its angles are scaled by each joint's half
+    range and its joints cycled to ``len(lower)`` (see the module docstring).
+
+    Raises
+    ------
+    ValueError
+        unknown ``relative_to``, or a joint without finite limits.
+    """
+    if not isinstance(spec, dict) or 'relative_to' not in spec:
+        return spec
+    if spec['relative_to'] != 'joint_limits':
+        raise _bad('relative_to', spec['relative_to'], "'joint_limits' (or no key: radians)")
+    lower, upper = np.asarray(lower, dtype=float), np.asarray(upper, dtype=float)
+    if not (np.all(np.isfinite(lower)) and np.all(np.isfinite(upper))):
+        raise _bad('relative_to', 'joint_limits',
+                   f'an arm with finite position limits (lower {lower.tolist()}, '
+                   f'upper {upper.tolist()}): give them in its URDF')
+    joints = spec.get('joints')
+    if not isinstance(joints, list) or not joints:
+        raise _bad('joints', joints, 'a non-empty list of joint profiles')
+    resolved = []
+    for j, half in enumerate(((upper - lower) / 2.0).tolist()):
+        entry = dict(joints[j % len(joints)])
+        if 'amplitude' in entry:
+            entry['amplitude'] = half * float(entry['amplitude'])
+        if 'components' in entry:
+            entry['components'] = [[half * float(c[0]), *c[1:]] for c in entry['components']]
+        for key in ('points', 'levels'):
+            if key in entry:
+                entry[key] = [[p[0], half * float(p[1])] for p in entry[key]]
+        resolved.append(entry)
+    out = {k: v for k, v in spec.items() if k != 'relative_to'}
+    out['joints'] = resolved
+    return out
 
 
 class _Onset:
@@ -188,6 +235,9 @@ class Reference:
         """Build from the ``reference`` mapping of a scenario (see module doc)."""
         if not isinstance(spec, dict) or 'joints' not in spec:
             raise _bad('reference', spec, "a mapping with key 'joints'")
+        if 'relative_to' in spec:
+            raise _bad('relative_to', spec['relative_to'],
+                       'a reference in radians: resolve it for the arm (resolve_limits)')
         joints = spec['joints']
         if len(joints) != len(q0):
             raise _bad('joints', f'{len(joints)} entries', f'{len(q0)} (one per joint)')

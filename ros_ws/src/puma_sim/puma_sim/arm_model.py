@@ -224,8 +224,8 @@ def built_in_arm(name):
     """:class:`~puma_sim.urdf_arm.ArmDescription` of a built-in arm.
 
     Effort limits: the PUMA 560 peak torques (:data:`DEFAULT_EFFORT_LIMIT`,
-    not thesis values); the thesis gives no velocity or position limits (inf);
-    no friction.
+    not thesis values); position limits +-pi, nominal (the thesis gives none;
+    as config/arms/puma3.urdf); no velocity limits (inf); no friction.
     """
     from .arm_parameters import DEFAULT_EFFORT_LIMIT
     from .urdf_arm import ArmDescription
@@ -243,7 +243,8 @@ def built_in_arm(name):
     return ArmDescription(
         name=name, model=model, joint_names=tuple(model.names[1:]),
         effort_limit=np.array(DEFAULT_EFFORT_LIMIT[:n], dtype=float), velocity_limit=inf,
-        lower_position_limit=-inf, upper_position_limit=inf.copy(), damping=np.zeros(n),
+        lower_position_limit=np.full(n, -np.pi), upper_position_limit=np.full(n, np.pi),
+        damping=np.zeros(n),
         friction=np.zeros(n), payload_joint=joint_id, payload_placement=lMp)
 
 

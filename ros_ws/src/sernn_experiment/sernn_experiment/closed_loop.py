@@ -66,7 +66,7 @@ def build_controller(scenario, model):
     from loq_controller.references import Reference
 
     cfg = ControllerConfig.from_dict(scenario.controller)
-    reference = Reference.from_dict(scenario.reference, cfg.q0)
+    reference = Reference.from_dict(scenario.absolute_reference(), cfg.q0)
     return LoqController(cfg, reference, model=model if cfg.mode == 'computed_torque' else None)
 
 

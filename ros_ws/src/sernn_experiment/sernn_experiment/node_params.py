@@ -91,7 +91,7 @@ def write_node_params(scenario, directory, state_readers=2, statistics_dir=None)
     directory.mkdir(parents=True, exist_ok=True)
     paths = {name: directory / f'{name}.yaml'
              for name in ('puma_sim', 'sernn_ident', 'loq_controller', 'reference')}
-    paths['reference'].write_text(yaml.safe_dump({'reference': scenario.reference}))
+    paths['reference'].write_text(yaml.safe_dump({'reference': scenario.absolute_reference()}))
     params = {
         'puma_sim': sim_parameters(scenario, state_readers),
         'sernn_ident': identifier_parameters(scenario),

@@ -8,6 +8,7 @@ Layout (every section optional except ``reference``)::
     seed: 1                        # noise seed of the simulator, dither seed,
                                    # and the seed of initial weight set IV
     sim:                           # puma_sim.config.SimulatorConfig parameters
+      arm_model: puma3             # the arm (puma3, puma600, urdf + urdf_path, ur5, ...)
       velocity_noise_variance: 0.01
       payload_mass: 2.3
       payload_pickup_time: 3.0
@@ -26,12 +27,16 @@ Layout (every section optional except ``reference``)::
       preset: default              # or thesis
     reference:                     # loq_controller.references
       name: sines_fast
+      relative_to: joint_limits    # optional: angles as fractions of the half
+                                   # ranges, joints cycled (one file, any arm)
       joints: [...]
 
 Consistency the loader enforces, so that no number is given twice: the
 controller's ``Ts``, ``q0`` (the known rest position), ``torque_limit``
 (equal torque limits for every controller) and ``activation_a/b`` come from
-the simulator and identifier sections; ``dither_seed`` from ``seed``.
+the simulator and identifier sections; ``dither_seed`` from ``seed``.  A
+limit-relative reference must stay within the arm's position and velocity
+limits (from the initial position, over ``duration``).
 
 A scenario file's ``name`` (default: the file's stem) must be a plain name
 (letters, digits, ``_ - .``; not starting with ``.``), since it names the
@@ -45,6 +50,7 @@ import math
 from pathlib import Path
 import re
 
+import numpy as np
 import yaml
 
 _SECTIONS = ('name', 'description', 'duration', 'seed', 'sim', 'identifier', 'controller',
@@ -123,6 +129,8 @@ class Scenario:
     controller : dict
         ControllerConfig parameters (consistency keys filled in).
     reference : dict
+        As written (radians, or ``relative_to: joint_limits``; the cores get
+        :meth:`absolute_reference`).
     description : str
     """
 
@@ -135,6 +143,16 @@ class Scenario:
     reference: dict
     description: str = ''
     source: str = field(default='', repr=False)
+
+    def absolute_reference(self):
+        """The reference in radians for this scenario's arm (limit-relative ones resolved)."""
+        from loq_controller.references import resolve_limits
+        from puma_sim.config import SimulatorConfig
+        if 'relative_to' not in self.reference:
+            return copy.deepcopy(self.reference)
+        arm = SimulatorConfig.from_dict(self.sim).arm()
+        return resolve_limits(self.reference, arm.lower_position_limit,
+                              arm.upper_position_limit)
 
     def with_changes(self, seed=None, controller=None, reference=None, sim=None,
                      identifier=None, duration=None, name=None):
@@ -251,11 +269,16 @@ class Scenario:
             raise ValueError("controller.position_source='measured' is not allowed without "
                              'sim.publish_position: true (the encoder option of the sim)')
 
-        from loq_controller.references import Reference
+        from loq_controller.references import Reference, resolve_limits
         try:
-            Reference.from_dict(d['reference'], sim_cfg.initial_position)  # validate now
+            arm = sim_cfg.arm()
+            reference = Reference.from_dict(resolve_limits(
+                d['reference'], arm.lower_position_limit, arm.upper_position_limit),
+                sim_cfg.initial_position)  # validate now
         except (TypeError, ValueError) as error:
             raise ValueError(_reference_error(d['reference'], error)) from None
+        if 'relative_to' in d['reference']:
+            _check_within_limits(reference, arm, float(duration))
         return cls(name=str(d.get('name', Path(source).stem or 'scenario')),
                    duration=float(duration), seed=seed, sim=sim, identifier=ident,
                    controller=ctrl, reference=copy.deepcopy(d['reference']),
@@ -275,6 +298,27 @@ def _identifier_config(ident):
     config = load_preset(preset)
     return _in_section('identifier.overrides', lambda over: config.replace(**over),
                        ident['overrides'])
+
+
+def _check_within_limits(reference, arm, duration):
+    """A limit-relative reference must stay within the arm's position and velocity limits."""
+    q_d, qd_d = reference.sample(np.arange(0.0, duration + 0.005, 0.01))
+    peak = np.abs(qd_d).max(axis=0)
+    fast = np.flatnonzero(peak > arm.velocity_limit)
+    if fast.size:
+        j = int(fast[0])
+        raise ValueError(f'reference: joint {arm.joint_names[j]} reaches {peak[j]:.4g} rad/s, '
+                         f'over its velocity limit {arm.velocity_limit[j]:.4g} rad/s; expected '
+                         'a reference within the joint limits')
+    low, high = q_d.min(axis=0), q_d.max(axis=0)
+    bad = np.flatnonzero((low < arm.lower_position_limit) | (high > arm.upper_position_limit))
+    if bad.size:
+        j = int(bad[0])
+        raise ValueError(
+            f"reference: joint {arm.joint_names[j]} goes over [{low[j]:.4g}, {high[j]:.4g}] "
+            f'rad, outside its limits [{arm.lower_position_limit[j]:.4g}, '
+            f'{arm.upper_position_limit[j]:.4g}]; expected a reference (from the initial '
+            'position) within the joint limits')
 
 
 def load_scenario(name_or_path):
