@@ -97,6 +97,11 @@ def test_sim_file_is_a_valid_simulator_configuration():
 
 @pytest.mark.parametrize('name', sorted(p.stem for p in (CONFIG / 'scenarios').glob('*.yaml')))
 def test_every_scenario_loads(name):
+    from puma_sim.urdf_arm import EXAMPLE_ROBOTS, example_robots_installed
     from sernn_experiment.scenario import load_scenario
+    arm = (yaml.safe_load((CONFIG / 'scenarios' / f'{name}.yaml').read_text()).get('sim')
+           or {}).get('arm_model')
+    if arm in EXAMPLE_ROBOTS and not example_robots_installed():
+        pytest.skip(f'arm {arm}: example-robot-data not installed (requirements/arms.txt)')
     scenario = load_scenario(name)
     assert scenario.duration > 0 and scenario.reference['joints']

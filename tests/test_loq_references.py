@@ -49,12 +49,16 @@ def test_scenario_references_are_within_2_rad_per_s():
     from pathlib import Path
 
     import yaml
+    from puma_sim.urdf_arm import EXAMPLE_ROBOTS, example_robots_installed
     from sernn_experiment.scenario import load_scenario
     root = Path(__file__).resolve().parents[1] / 'config' / 'scenarios'
     files = sorted(root.glob('*.yaml'))
     assert files, 'no scenarios'
     for path in files:
         sc = yaml.safe_load(path.read_text())
+        if (sc.get('sim') or {}).get('arm_model') in EXAMPLE_ROBOTS \
+                and not example_robots_installed():
+            continue                     # that arm's URDF is an optional extra
         spec = load_scenario(path).absolute_reference()    # limit-relative: on its arm
         ref = Reference.from_dict(spec, [0.0] * len(spec['joints']))
         peak = ref.peak_speed(float(sc.get('duration', 20.0)), dt=0.005)

@@ -4,7 +4,11 @@
                                      [--ablation] [--duration 20]
 
 * conditions: ``7.4.1`` and ``7.4.2`` (simulator and identifier sections of
-  ``thesis_7_4_1.yaml`` / ``thesis_7_4_2.yaml``);
+  ``thesis_7_4_1.yaml`` / ``thesis_7_4_2.yaml``), or any scenario file (name
+  or path) whose sim section names an arm, e.g. ``arm_ur5`` (its sim,
+  identifier and controller sections: the arm's hand-tuned PD is the ``pd``
+  baseline); ``sweep.md`` then adds a per-arm table;
+* references given ``relative_to: joint_limits`` serve every arm;
 * references: the ``reference`` sections of the five scenario files
   ``REFERENCES`` (each run under both conditions);
 * controllers: ``CONTROLLERS`` (LOQ default, LOQ thesis pure law, PD,
@@ -49,15 +53,30 @@ def _init_worker(niceness):
         pass
 
 
+#: Controller keys an arm scenario tunes for its arm (kept under every catalogue entry
+#: whose preset does not set them).
+ARM_TUNING = ('pd_kp', 'pd_kd', 'pd_ki', 'dither_amplitude')
+
+
+def _with_arm_tuning(ctrl, arm_controller):
+    """Catalogue entry ``ctrl`` with the arm scenario's tuned keys its preset leaves open."""
+    from loq_controller.controller import PRESETS
+    preset = PRESETS.get(ctrl.get('preset', 'default'), {})
+    kept = {k: v for k, v in arm_controller.items() if k in ARM_TUNING and k not in preset}
+    return dict(kept, **ctrl)
+
+
 def _run_one(task):
     """Worker: one run -> (task, metrics)."""
     from .closed_loop import run
     from .scenario import load_scenario
 
     condition, reference, controller, seed, duration = task
-    base = load_scenario(CONDITIONS[condition])
+    base = load_scenario(CONDITIONS.get(condition, condition))
     ref = load_scenario(reference).reference
     ctrl = dict(ALL_CONTROLLERS[controller])
+    if condition not in CONDITIONS:
+        ctrl = _with_arm_tuning(ctrl, base.controller)
     ident = ctrl.pop('_identifier', None)
     sim = ctrl.pop('_sim', None)
     sc = base.with_changes(seed=seed, reference=ref, duration=duration, controller=ctrl,
@@ -184,7 +203,34 @@ def per_reference(records):
     return rows
 
 
-def markdown(rows, header, ref_rows=()):
+def per_arm(records):
+    """Per condition that is not a thesis condition (an arm) and controller: the issue-12 table.
+
+    Returns
+    -------
+    list of dict
+        runs, divergences, medians of true / own-estimate position RMS and of the
+        dead-reckoning floor, median saturation fraction, mean fallbacks.
+    """
+    groups = {}
+    for r in records:
+        if r['condition'] not in CONDITIONS:
+            groups.setdefault((r['condition'], r['controller']), []).append(r['metrics'])
+    rows = []
+    for (condition, controller), m in sorted(groups.items()):
+        def median(name):
+            return float(np.median([x.get(name, np.inf) for x in m]))
+        rows.append({'condition': condition, 'controller': controller, 'runs': len(m),
+                     'diverged': sum(bool(x.get('diverged')) for x in m),
+                     'true': median('rms_true_position'),
+                     'own': median('rms_estimated_position'),
+                     'floor': median('dead_reckoning_floor'),
+                     'saturation': median('saturation_fraction'),
+                     'fallbacks': float(np.mean([x.get('fallbacks', 0) for x in m]))})
+    return rows
+
+
+def markdown(rows, header, ref_rows=(), arm_rows=()):
     """The summary as a markdown document."""
     lines = [f'# Closed-loop sweep\n\n{header}\n',
              'Median / worst over all runs of a condition and controller (worst = max; '
@@ -212,6 +258,16 @@ def markdown(rows, header, ref_rows=()):
                          f"{_fmt(r['rms_true_position_median'])} | "
                          f"{_fmt(r['rms_estimated_position_median'])} | "
                          f"{r['fallbacks_mean']:.2f} |")
+    if arm_rows:
+        lines.append('\n## Per arm (medians over seeds x references)\n')
+        lines.append('| arm scenario | controller | runs | diverged | true [rad] | own [rad] | '
+                     'floor [rad] | saturation fraction | fallbacks (mean) |')
+        lines.append('|' + '---|' * 9)
+        for r in arm_rows:
+            lines.append(f"| {r['condition']} | {r['controller']} | {r['runs']} | "
+                         f"{r['diverged']} | {_fmt(r['true'])} | {_fmt(r['own'])} | "
+                         f"{_fmt(r['floor'])} | {_fmt(r['saturation'])} | "
+                         f"{r['fallbacks']:.2f} |")
     return '\n'.join(lines) + '\n'
 
 
@@ -229,7 +285,7 @@ def main(argv=None):
     parser.add_argument('--controllers', nargs='*', default=None,
                         help=f'subset of {list(ALL_CONTROLLERS)}')
     parser.add_argument('--conditions', nargs='*', default=list(CONDITIONS),
-                        help=f'subset of {list(CONDITIONS)}')
+                        help=f'of {list(CONDITIONS)}, or arm scenario files (e.g. arm_ur5)')
     parser.add_argument('--references', nargs='*', default=list(REFERENCES),
                         help=f'subset of {list(REFERENCES)}')
     parser.add_argument('--out', default='results/sweep', help='output folder')
@@ -274,7 +330,7 @@ def main(argv=None):
         rows = summarise(records)
         header = 'Commands: ' + '; '.join(f'`{c.strip()}`' for c in commands) + \
             f'  \n{len(records)} runs.'
-        text = markdown(rows, header, per_reference(records))
+        text = markdown(rows, header, per_reference(records), per_arm(records))
         (out / 'sweep.md').write_text(text)
         (out / 'sweep.json').write_text(strict_json.dumps({'command': commands, 'summary': rows,
                                                            'runs': records}))
@@ -289,6 +345,13 @@ def main(argv=None):
         if c not in ALL_CONTROLLERS:
             parser.error(f'controller {c!r} is not allowed; expected one of '
                          f'{list(ALL_CONTROLLERS)}')
+    from .scenario import load_scenario
+    for condition in args.conditions:
+        if condition not in CONDITIONS:
+            try:
+                load_scenario(condition)
+            except (OSError, ValueError) as error:
+                parser.error(f'condition {condition!r} is not allowed: {error}')
     tasks = []
     for controller in controllers:
         n = args.seeds
@@ -322,7 +385,7 @@ def main(argv=None):
               f'wall time {time.time() - t0:.0f} s.')
     (out / 'sweep.json').write_text(strict_json.dumps({'command': cmd, 'summary': rows,
                                                        'runs': records}))
-    text = markdown(rows, header, per_reference(records))
+    text = markdown(rows, header, per_reference(records), per_arm(records))
     (out / 'sweep.md').write_text(text)
     print(text)
     print(f'[sweep] wrote {out / "sweep.md"} and {out / "sweep.json"}', file=sys.stderr)

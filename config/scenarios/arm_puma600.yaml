@@ -1,0 +1,45 @@
+# Arm scenario for sernn-experiment sweep --conditions arm_puma600: the arm, its noise and
+# payload, and its hand-tuned PD; the reference is replaced by the sweep's.
+name: arm_puma600
+description: chapter 2 six-joint PUMA 600 (built in); payload 20 % of the thesis 2.3 kg, picked up
+  at 3 s; velocity noise 0.01
+duration: 20.0
+seed: 1
+sim:
+  arm_model: puma600
+  initial_position: [0.0]
+  velocity_noise_variance: 0.01
+  payload_mass: 0.46
+  payload_pickup_time: 3.0
+identifier:
+  preset: thesis_proposed
+  overrides: {network: single_layer, estimator: srls, vff_gamma_min: 0.95, vff_signal: averaged}
+  y_des: reference
+# PD (the safe / start-up law, and the sweep's PD baseline) tuned once for this arm:
+# kd_j = 0.6 D_jj(q0) / Ts, kp_j = 30/s kd_j (D: the arm's inertia matrix at the
+# initial position; kappa and omega picked from 0.1/0.3/0.6 x 10/30 on seed 1);
+# dither 0.02 kd_j (the PUMA 3 default's ratio on joints 1-2).
+controller:
+  preset: default
+  pd_kp: [10500.0, 9440.0, 1970.0, 6.33, 2.18, 0.028]
+  pd_kd: [348.0, 315.0, 65.6, 0.211, 0.0728, 0.000932]
+  dither_amplitude: [6.97, 6.3, 1.31, 0.00422, 0.00146, 1.86e-05]
+reference:
+  name: relative_sines
+  relative_to: joint_limits
+  joints:
+  - profile: sum_of_sines
+    onset: 1.0
+    components:
+    - [0.06, 0.4, 0.0]
+    - [0.015, 1.2, 0.5]
+  - profile: sum_of_sines
+    onset: 1.0
+    components:
+    - [0.06, 0.35, 0.3]
+    - [0.02, 1.0, 1.0]
+  - profile: sum_of_sines
+    onset: 1.0
+    components:
+    - [0.04, 0.6, 0.0]
+    - [0.0125, 1.5, 2.0]
