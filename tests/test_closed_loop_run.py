@@ -13,10 +13,18 @@ from sernn_experiment.scenario import Scenario, list_scenarios, load_scenario
 def test_all_scenarios_load():
     names = list_scenarios()
     assert {'thesis_7_4_1', 'thesis_7_4_2'} <= set(names) and len(names) >= 5
+    from puma_sim.config import SimulatorConfig
+    from puma_sim.urdf_arm import EXAMPLE_ROBOTS, example_robots_installed
     for name in names:
+        if name.startswith('arm_') and not example_robots_installed() and any(
+                name == f'arm_{robot}' for robot in EXAMPLE_ROBOTS):
+            continue                     # that arm's URDF is an optional extra
         sc = load_scenario(name)
         assert sc.controller['q0'] == sc.sim['initial_position']
-        assert sc.controller['torque_limit'] == [97.6, 186.4, 89.4]
+        limit = SimulatorConfig.from_dict(sc.sim).effort_limit.tolist()
+        assert sc.controller['torque_limit'] == limit       # the arm's, as the sim's
+        if sc.sim.get('arm_model', 'puma3') == 'puma3':
+            assert limit == [97.6, 186.4, 89.4]
 
 
 def test_short_run_tracks_within_bound():
