@@ -20,8 +20,9 @@ def test_all_scenarios_load():
                 name == f'arm_{robot}' for robot in EXAMPLE_ROBOTS):
             continue                     # that arm's URDF is an optional extra
         sc = load_scenario(name)
-        assert sc.controller['q0'] == sc.sim['initial_position']
-        limit = SimulatorConfig.from_dict(sc.sim).effort_limit.tolist()
+        sim = SimulatorConfig.from_dict(sc.sim)
+        assert sc.controller['q0'] == sim.initial_position.tolist()
+        limit = sim.effort_limit.tolist()
         assert sc.controller['torque_limit'] == limit       # the arm's, as the sim's
         if sc.sim.get('arm_model', 'puma3') == 'puma3':
             assert limit == [97.6, 186.4, 89.4]
