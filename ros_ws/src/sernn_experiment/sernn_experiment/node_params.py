@@ -45,8 +45,7 @@ def sim_parameters(scenario, state_readers=2, mode='lockstep'):
     params.update(duration=float(scenario.duration), mode=mode,
                   min_state_subscribers=int(state_readers))
     if 'joint_names' not in params:
-        spec, = (s for s in parameter_specs(arm_model) if s.name == 'joint_names')
-        params['joint_names'] = list(spec.default)
+        params['joint_names'] = list(arm.joint_names)
     return params
 
 
