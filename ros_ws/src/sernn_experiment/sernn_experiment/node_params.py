@@ -38,14 +38,14 @@ def _as_ros_values(specs, values, n):
 
 def sim_parameters(scenario, state_readers=2, mode='lockstep'):
     """``puma_sim`` parameters of ``scenario`` (noise seed, duration, lockstep)."""
-    from puma_sim.config import ARM_MODELS, parameter_specs
-    arm_model = scenario.sim.get('arm_model', 'puma3')
-    params = _as_ros_values(parameter_specs(arm_model), scenario.sim, ARM_MODELS[arm_model])
+    from puma_sim.config import arm_of, parameter_specs
+    arm = arm_of(scenario.sim)
+    params = _as_ros_values(parameter_specs(scenario.sim.get('arm_model', 'puma3'), arm),
+                            scenario.sim, arm.n)
     params.update(duration=float(scenario.duration), mode=mode,
                   min_state_subscribers=int(state_readers))
     if 'joint_names' not in params:
-        spec, = (s for s in parameter_specs(arm_model) if s.name == 'joint_names')
-        params['joint_names'] = list(spec.default)
+        params['joint_names'] = list(arm.joint_names)
     return params
 
 
@@ -93,7 +93,7 @@ def write_node_params(scenario, directory, state_readers=2, statistics_dir=None)
     directory.mkdir(parents=True, exist_ok=True)
     paths = {name: directory / f'{name}.yaml'
              for name in ('puma_sim', 'sernn_ident', 'loq_controller', 'reference')}
-    paths['reference'].write_text(yaml.safe_dump({'reference': scenario.reference}))
+    paths['reference'].write_text(yaml.safe_dump({'reference': scenario.absolute_reference()}))
     params = {
         'puma_sim': sim_parameters(scenario, state_readers),
         'sernn_ident': identifier_parameters(scenario),
