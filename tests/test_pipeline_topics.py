@@ -33,9 +33,11 @@ TOPICS = {
 # The sim starts once ident, controller and this test node receive its state.
 
 
-def start_nodes(launch, names):
-    """Start ``names``; the sim waits until every started subscriber of its state is matched."""
-    state_readers = 1 + sum(name in names for name in ('sernn_ident', 'loq_controller'))
+def start_nodes(launch, names, running=()):
+    """Start ``names``; the sim waits until every subscriber of its state is matched
+    (this test's, and those of ``names`` and of the ``running`` nodes)."""
+    state_readers = 1 + sum(name in names or name in running
+                            for name in ('sernn_ident', 'loq_controller'))
     processes = {}
     for name in names:
         package, executable = NODES[name]
@@ -58,7 +60,14 @@ def test_messages_flow_on_every_topic(launch, test_node):
     collectors = {topic: test_node.collect(topic, msg_type)
                   for topic, (msg_type, _) in TOPICS.items()}
     diagnostics = test_node.collect('/diagnostics', DiagnosticArray)
-    start_nodes(launch, NODES)
+    # The 3 s run may be over before a late DDS match: the sim starts only once this
+    # test's collectors are matched with the identifier's and the controller's publishers.
+    others = [n for n in NODES if n != 'puma_sim']
+    start_nodes(launch, others)
+    for topic, (_, owner) in TOPICS.items():
+        if owner != 'puma_sim':
+            test_node.wait_for_match(collectors[topic], timeout=30.0)
+    start_nodes(launch, ['puma_sim'], running=others)
     wait_for_every_topic(collectors, timeout=60.0)
 
     joint_states = collectors['/joint_states'].messages
