@@ -1,6 +1,7 @@
 """Sweep of the in-process closed loop: seeds x references x conditions x controllers.
 
-    python -m sernn_experiment.sweep [--quick] [--seeds 50] [--workers 2] [--out results/sweep]
+    python -m sernn_experiment.sweep [--quick] [--seeds 50] [--workers N | --serial |
+                                     --scheduler ADDRESS] [--out results/sweep]
                                      [--ablation] [--duration 20]
 
 * conditions: ``7.4.1`` and ``7.4.2`` (simulator and identifier sections of
@@ -20,15 +21,15 @@
 
 Writes ``sweep.json`` (every run's metrics) and ``sweep.md`` (median and
 worst per condition and controller) into ``--out``; progress on stderr.
-Workers (at most 2) run under ``nice``.
+The runs execute on a local Dask cluster (``--workers N``, under ``nice``),
+a Dask scheduler (``--scheduler ADDRESS``) or serially in this process
+(``--serial``): :mod:`sernn_experiment.sweep_engine`.
 """
 
 import json
 import math
-import os
 import sys
 import time
-from multiprocessing import Pool
 from pathlib import Path
 
 import numpy as np
@@ -36,6 +37,7 @@ import numpy as np
 from sernn_ident import strict_json
 
 from sernn_experiment.cli_errors import CommandParser, positive_float, positive_int
+from sernn_experiment import sweep_engine
 
 from sernn_experiment.sweep_catalogue import (
     ABLATIONS, ALL_CONTROLLERS, CONDITIONS, CONTROLLERS, REFERENCES)
@@ -44,13 +46,6 @@ from sernn_experiment.sweep_catalogue import (
 TABLE = (('rms_true_position', 'rad'), ('rms_estimated_position', 'rad'),
          ('rms_true_velocity', 'rad/s'), ('dead_reckoning_floor', 'rad'),
          ('time_to_reach', 's'), ('torque_rms', 'N m'), ('payload_compensation_time', 's'))
-
-
-def _init_worker(niceness):
-    try:
-        os.nice(niceness)
-    except OSError:
-        pass
 
 
 #: Controller keys an arm scenario tunes for its arm (kept under every catalogue entry
@@ -271,13 +266,17 @@ def markdown(rows, header, ref_rows=(), arm_rows=()):
     return '\n'.join(lines) + '\n'
 
 
+def _say(line):
+    print(line, file=sys.stderr, flush=True)
+
+
 def main(argv=None):
     parser = CommandParser(prog='sernn-experiment sweep', description=__doc__.split('\n')[0])
     parser.add_argument('--quick', action='store_true',
                         help='3 seeds, 6 s runs (a smoke test of the whole pipeline)')
     parser.add_argument('--seeds', type=positive_int, default=50, help='seeds 1..N (default 50)')
     parser.add_argument('--duration', type=positive_float, default=20.0, help='run length [s]')
-    parser.add_argument('--workers', type=positive_int, default=2, help='processes (at most 2)')
+    sweep_engine.add_arguments(parser)
     parser.add_argument('--ablation', action='store_true',
                         help='add the one-measure-on / one-measure-off controllers')
     parser.add_argument('--ablation-seeds', type=positive_int, default=None,
@@ -289,13 +288,14 @@ def main(argv=None):
     parser.add_argument('--references', nargs='*', default=list(REFERENCES),
                         help=f'subset of {list(REFERENCES)}')
     parser.add_argument('--out', default='results/sweep', help='output folder')
-    parser.add_argument('--nice', type=int, default=10, help='niceness of the workers')
     parser.add_argument('--from-json', nargs='*', default=None, metavar='SWEEP_JSON',
                         help='no runs: merge these sweep.json files and write the tables')
     parser.add_argument('--payload-effect', action='store_true',
                         help='instead: the counterfactual payload effect (7.4.2, with and '
                              'without the pick-up, 6 s runs) -> payload.md / payload.json')
     args = parser.parse_args(argv)
+    if not args.from_json:
+        sweep_engine.check(args)
     if args.payload_effect:
         controllers = args.controllers or ['loq_default', 'pd', 'computed_torque']
         tasks = [(ref, c, seed, min(args.duration, 6.0)) for c in controllers
@@ -303,15 +303,7 @@ def main(argv=None):
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
         print(f'[sweep] payload effect: {len(tasks)} run pairs', file=sys.stderr, flush=True)
-        t0 = time.time()
-        records = []
-        with Pool(max(1, min(2, args.workers)), initializer=_init_worker,
-                  initargs=(args.nice,)) as pool:
-            for i, rec in enumerate(pool.imap_unordered(_payload_one, tasks, chunksize=4), 1):
-                records.append(rec)
-                if i % 20 == 0 or i == len(tasks):
-                    print(f'[sweep] {i}/{len(tasks)} pairs, {time.time() - t0:.0f} s',
-                          file=sys.stderr, flush=True)
+        records = sweep_engine.map_tasks(_payload_one, tasks, args, say=_say, what='pairs')
         cmd = 'python -m sernn_experiment.sweep ' + ' '.join(
             argv if argv is not None else sys.argv[1:])
         text = payload_markdown(records, f'Command: `{cmd.strip()}`  \n{len(records)} pairs.')
@@ -338,7 +330,6 @@ def main(argv=None):
         return 0
     if args.quick:
         args.seeds, args.duration = 3, 6.0
-    workers = max(1, min(2, args.workers))
     controllers = args.controllers or (list(CONTROLLERS) + (list(ABLATIONS) if args.ablation
                                                             else []))
     for c in controllers:
@@ -364,18 +355,11 @@ def main(argv=None):
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     print(f'[sweep] {len(tasks)} runs ({len(controllers)} controllers, {args.conditions}, '
-          f'{len(args.references)} references, {args.duration:g} s each), {workers} workers',
+          f'{len(args.references)} references, {args.duration:g} s each), '
+          f'{sweep_engine.describe(args)}',
           file=sys.stderr, flush=True)
-    records = []
     t0 = time.time()
-    with Pool(workers, initializer=_init_worker, initargs=(args.nice,)) as pool:
-        for i, rec in enumerate(pool.imap_unordered(_run_one, tasks, chunksize=4), 1):
-            records.append(rec)
-            if i % 20 == 0 or i == len(tasks):
-                el = time.time() - t0
-                eta = el / i * (len(tasks) - i)
-                print(f'[sweep] {i}/{len(tasks)} runs, {el:.0f} s elapsed, ~{eta:.0f} s left',
-                      file=sys.stderr, flush=True)
+    records = sweep_engine.map_tasks(_run_one, tasks, args, say=_say)
     records.sort(key=lambda r: (r['condition'], r['controller'], r['reference'], r['seed']))
     rows = summarise(records)
     cmd = 'python -m sernn_experiment.sweep ' + ' '.join(argv if argv is not None
