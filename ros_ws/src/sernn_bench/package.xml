@@ -9,6 +9,10 @@
 
   <exec_depend>sernn_ident</exec_depend>
   <exec_depend>puma_sim</exec_depend>
+  <exec_depend>sernn_experiment</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
 

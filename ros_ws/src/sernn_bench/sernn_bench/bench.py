@@ -15,7 +15,12 @@
 ``sernn-bench variants [--seeds A:B] [--out DIR]``
     success rates of named combinations of readings and extensions.
 ``sernn-bench timing [--steps N]``
-    median time per online step (single layer P = 3, two-layer plant-5 net).
+    median time per online step (single layer P = 3, two-layer plant-5 net, the
+    node's guarded step) beside padasip FilterRLS and a bare numpy RLS of the
+    same size (:mod:`sernn_bench.timing_bench`).
+``sernn-bench loop [--duration S] [--rounds N]``
+    the recorded three-process lockstep loop over DDS beside a bare
+    three-process rclpy ring, and the in-process loop (:mod:`sernn_bench.loop_bench`).
 
 The commands and their command line are here (:func:`main` registers each
 sub-command with the function it runs); the report and the JSON form of
@@ -256,32 +261,9 @@ def variants(args):
 
 
 def timing(args):
-    """Median time per online step over ``args.steps`` steps."""
-    rng = np.random.default_rng(0)
-    rows = []
-    cases = [('single layer P=3 M=3', 'recommended', 'single_layer', 3, 3),
-             ('two-layer plant 5 (P=2 M=2 N=2), proposed', 'thesis_proposed', 'two_layer', 2, 2),
-             ('two-layer plant 5 (P=2 M=2 N=2), recommended', 'recommended', None, 2, 2),
-             ('conventional plant 5 (P=2 M=2 N=2)', 'thesis_conventional', None, 2, 2)]
-    for name, preset, network, P, M in cases:
-        cfg = load_preset(preset)
-        if network:
-            cfg = cfg.replace(network=network)
-        net = build_network(P, M, cfg, np.random.default_rng(1))
-        y = 0.3 * np.sin(0.01 * np.arange(args.steps)[:, None] * np.arange(1, P + 1)) \
-            + 0.01 * rng.standard_normal((args.steps, P))
-        u = 0.3 * np.cos(0.013 * np.arange(args.steps)[:, None] * np.arange(1, M + 1))
-        t = np.empty(args.steps)
-        with np.errstate(all='ignore'):
-            for k in range(args.steps):
-                t0 = time.perf_counter()
-                net.step(y[k], u[k])
-                t[k] = time.perf_counter() - t0
-        rows.append((name, preset, np.median(t) * 1e6, np.percentile(t, 99) * 1e6))
-    print(f'{"network":48s} {"preset":20s} {"median us":>10s} {"p99 us":>10s}')
-    for name, preset, med, p99 in rows:
-        print(f'{name:48s} {preset:20s} {med:10.1f} {p99:10.1f}')
-    return 0
+    """Time per online step beside its RLS baselines (:mod:`sernn_bench.timing_bench`)."""
+    from sernn_bench.timing_bench import timing as run_timing
+    return run_timing(args)
 
 
 def main(argv=None):
