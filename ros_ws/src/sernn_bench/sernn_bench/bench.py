@@ -291,8 +291,9 @@ def main(argv=None):
     tp = sub.add_parser('timing', help='median time per online step')
     tp.set_defaults(command=timing)
     tp.add_argument('--steps', type=int, default=10000)
-    from sernn_bench import learners_bench, suite_bench
+    from sernn_bench import learners_bench, loop_bench, suite_bench
     suite_bench.add_parser(sub)
+    loop_bench.add_parser(sub)
     learners_bench.add_parser(sub).set_defaults(command=learners_bench.main)
     args = parser.parse_args(argv)
     return args.command(args)
