@@ -69,6 +69,7 @@ class LayerEstimator:
         self.signal_prev = None          # forgetting signal at k-1
         self.avg_prev = None             # (s, u) at k-1 for eq. 7.6
         self.last_error = np.zeros(self.L)
+        self.adapting = True             # False: updates leave W, P, Q, gamma as they are
 
     # -- state ---------------------------------------------------------------
     _FIELDS = ('W', 'P', 'Q', 'gamma', 'k', 'P_seed', 'Q_seed', 'reset_count', 'x_prev', 'z_prev',
@@ -106,6 +107,14 @@ class LayerEstimator:
         """Sum of the elements of Q_j (thesis figs. 57, 72), shape (L,)."""
         return self.Q.sum(axis=1)
 
+    def reset_covariance(self):
+        """Run-time reset (not in the thesis): ``P = p0 I``, ``Q = 0``, the first
+        forgetting factor; the weights and the periodic schedule stay."""
+        cfg = self.cfg
+        self.P = np.broadcast_to(cfg.p0 * np.eye(self.n), (self.L, self.n, self.n)).copy()
+        self.Q = np.zeros((self.L, self.n))
+        self.gamma = np.full(self.L, cfg.cff if cfg.forgetting == 'constant' else cfg.gamma0)
+
     def prime(self, signal=None, avg=None):
         """Store the forgetting signal of the first sample (before any update)."""
         if signal is not None:
@@ -137,6 +146,12 @@ class LayerEstimator:
         cfg = self.cfg
         X = np.broadcast_to(np.asarray(x, dtype=float), (self.L, self.n))
         z = np.asarray(z, dtype=float).reshape(self.L)
+        if not self.adapting:
+            # adaptation disabled: the a priori error only; W, P, Q, gamma, k stay
+            e = z - np.einsum('li,li->l', X, self.W)
+            self.x_prev, self.z_prev = X.copy(), z.copy()
+            self.e_prior_prev = self.last_error = e
+            return e
         self.k += 1
         k, r = self.k, cfg.reset_period
         gamma = self.gamma                          # gamma(k-1)

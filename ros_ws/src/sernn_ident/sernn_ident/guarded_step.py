@@ -71,6 +71,27 @@ class GuardedIdentifier:
             self._checkpoint.save(net)
         return yhat
 
+    @property
+    def _core(self):
+        """The network itself (behind a :class:`~sernn_ident.scaling.ScaledIdentifier`)."""
+        return getattr(self.net, 'net', self.net)
+
+    def reset(self, weights=True, covariance=True):
+        """Run-time reset (:meth:`sernn_ident.network._Network.reset`); the reset state
+        becomes the last good one."""
+        self._core.reset(weights=weights, covariance=covariance)
+        self._checkpoint.save(self.net)
+
+    @property
+    def adapting(self):
+        """Whether updates change the weights (the ``enable_adaptation`` service)."""
+        return self._core.adapting
+
+    @adapting.setter
+    def adapting(self, enabled):
+        self._core.adapting = enabled
+        self._checkpoint.save(self.net)
+
     def snapshot(self):
         """The matrices of ``/sernn/weights``: weights, ``E_o``, the signal scales if the
         identifier scales (:meth:`sernn_ident.scaling.ScaledIdentifier.signal_scales`),

@@ -170,6 +170,29 @@ class _Network:
         for ln in self.layer_names:
             layer = getattr(self, '_' + ln)
             layer.set_weights({k: mats[k] for k in layer.blocks})
+        self._initial_weights = {k: np.array(v, dtype=float) for k, v in mats.items()}
+
+    # -- run-time control (the identifier's services; not in the thesis) --------
+    def reset(self, weights=True, covariance=True):
+        """Weights back to their initial values and/or every layer's covariance back
+        to ``p0 I`` (:meth:`LayerEstimator.reset_covariance`); the recurrent
+        signals (y, u, E_o) stay, so the next sample continues the loop."""
+        for ln in self.layer_names:
+            layer = getattr(self, '_' + ln)
+            if weights:
+                layer.set_weights({k: self._initial_weights[k] for k in layer.blocks})
+            if covariance:
+                layer.est.reset_covariance()
+
+    @property
+    def adapting(self):
+        """Whether updates change the weights (False: frozen, predictions only)."""
+        return all(getattr(self, '_' + ln).est.adapting for ln in self.layer_names)
+
+    @adapting.setter
+    def adapting(self, enabled):
+        for ln in self.layer_names:
+            getattr(self, '_' + ln).est.adapting = bool(enabled)
 
     @property
     def weights(self):
