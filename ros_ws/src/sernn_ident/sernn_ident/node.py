@@ -18,6 +18,22 @@ averaged forgetting signal, ``vff_signal: averaged``)
     ``reference_timeout``).
 ``/diagnostics`` (diagnostic_msgs/DiagnosticArray, out)
 
+Topic names are relative (``joint_states``, ``sernn/weights``, ...: they
+follow the node's namespace); ``/diagnostics`` is absolute, as in ROS.
+
+Services (run-time control as recursive estimators offer it; not in the thesis):
+
+``~/reset`` (std_srvs/Trigger)
+    weights back to their initial values and every covariance to ``p0 I``
+    (``Q = 0``, the first forgetting factor); the recurrent signals stay.
+``~/reset_covariance`` (std_srvs/Trigger)
+    the covariances only; the weights stay.
+``~/enable_adaptation`` (std_srvs/SetBool)
+    ``false`` freezes the weights, covariances and forgetting factors (the
+    network still predicts and publishes snapshots); ``true`` resumes.
+    ``adaptation``, ``weight_resets`` and ``covariance_resets`` in
+    ``/diagnostics`` show the state.
+
 Per sample k, :meth:`sernn_ident.guarded_step.GuardedIdentifier.step` (the
 step the in-process loop runs too): ``predict(u(k-1))`` gives yhat(k), then
 ``update(y(k))`` trains on it (docs/method.md 4, "Order of one online step").
@@ -49,6 +65,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
+from std_srvs.srv import SetBool, Trigger
 
 from sernn_ident.config import load_preset
 from sernn_ident.guarded_step import GuardedIdentifier
@@ -108,10 +125,15 @@ class SernnIdentNode(Node):
         # overrun the identifier (DDS flow control holds the player back).
         qos = QoSProfile(depth=100, history=HistoryPolicy.KEEP_ALL,
                          reliability=ReliabilityPolicy.RELIABLE)
-        self.weights_pub = self.create_publisher(Float64MultiArray, '/sernn/weights', qos)
-        self.prediction_pub = self.create_publisher(JointState, '/sernn/prediction', qos)
+        self.weights_pub = self.create_publisher(Float64MultiArray, 'sernn/weights', qos)
+        self.prediction_pub = self.create_publisher(JointState, 'sernn/prediction', qos)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        self.create_subscription(JointState, '/joint_states', self.on_joint_states, qos)
+        self.create_subscription(JointState, 'joint_states', self.on_joint_states, qos)
+        self.weight_resets = 0
+        self.covariance_resets = 0
+        self.create_service(Trigger, '~/reset', self._on_reset)
+        self.create_service(Trigger, '~/reset_covariance', self._on_reset_covariance)
+        self.create_service(SetBool, '~/enable_adaptation', self._on_enable_adaptation)
         self.needs_reference = self.config.vff_signal == 'averaged'
         self.pending = OrderedDict()     # stamp_ns -> (msg, wall ns received)
         self.references = OrderedDict()  # stamp_ns -> desired velocity y_des
@@ -121,7 +143,7 @@ class SernnIdentNode(Node):
                                        reliability=ReliabilityPolicy.RELIABLE,
                                        durability=DurabilityPolicy.TRANSIENT_LOCAL)
             self.reference_subscription = self.create_subscription(
-                JointState, '/loq_controller/reference', self.on_reference, reference_qos)
+                JointState, 'loq_controller/reference', self.on_reference, reference_qos)
             self.reference_topic = self.reference_subscription.topic_name
             self.create_timer(0.005, self._process_pending,
                               clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -142,6 +164,34 @@ class SernnIdentNode(Node):
         if name == 'diagnostics_period':
             self.diagnostics_timer.cancel()
             self.diagnostics_timer = self.create_timer(value, self.publish_diagnostics)
+
+    # -- services ------------------------------------------------------------
+
+    def _on_reset(self, request, response):
+        self.identifier.reset(weights=True, covariance=True)
+        self.weight_resets += 1
+        self.covariance_resets += 1
+        response.success = True
+        response.message = (f'weights back to {self.params["initial_weights"]!r}, covariance '
+                            f'to p0 I (p0 = {self.config.p0}) at sample {self.samples}')
+        self.get_logger().info(f'reset: {response.message}')
+        return response
+
+    def _on_reset_covariance(self, request, response):
+        self.identifier.reset(weights=False, covariance=True)
+        self.covariance_resets += 1
+        response.success = True
+        response.message = f'covariance to p0 I (p0 = {self.config.p0}) at sample {self.samples}'
+        self.get_logger().info(f'reset_covariance: {response.message}')
+        return response
+
+    def _on_enable_adaptation(self, request, response):
+        self.identifier.adapting = bool(request.data)
+        response.success = True
+        response.message = (f"adaptation {'enabled' if request.data else 'disabled'} at "
+                            f'sample {self.samples}')
+        self.get_logger().info(response.message)
+        return response
 
     # -- measurement validation ----------------------------------------------
 
@@ -331,13 +381,17 @@ class SernnIdentNode(Node):
         start, start_samples = self._rate_start
         rate = (self.samples - start_samples) / max(now - start, 1e-9)
         self._rate_start = (now, self.samples)
-        status = DiagnosticStatus(name='sernn_ident: identifier', hardware_id='sernn')
+        status = DiagnosticStatus(
+            name=f"{self.get_fully_qualified_name().lstrip('/')}: identifier", hardware_id='sernn')
         values = {'samples': self.samples, 'rejected_measurements': self.rejected,
                   'rejected_references': self.rejections.total('references'),
                   **self.rejections.as_values(), 'flagged_snapshots': self.flagged_snapshots,
                   'resent_snapshots': self.resent_snapshots, 'restarts': self.restarts,
                   'missing_references': self.missing_references,
-                  'recoveries': self.recoveries, 'step_rate_hz': f'{rate:.1f}'}
+                  'recoveries': self.recoveries, 'step_rate_hz': f'{rate:.1f}',
+                  'adaptation': 'enabled' if self.identifier.adapting else 'disabled',
+                  'weight_resets': self.weight_resets,
+                  'covariance_resets': self.covariance_resets}
         if self.net is not None:
             values['prediction_error_rms'] = (
                 f'{np.sqrt(np.mean(np.square(self.errors))):.6g}' if self.errors else 'n/a')
@@ -349,6 +403,8 @@ class SernnIdentNode(Node):
                     f'{t:.4g}' for t in np.ravel(trace))
         status.level = DiagnosticStatus.OK
         status.message = 'identifying' if self.net is not None else 'waiting for /joint_states'
+        if not self.identifier.adapting:
+            status.message += ', adaptation disabled'
         if self.rejected or self.recoveries:
             status.level = DiagnosticStatus.WARN
             status.message += f' ({self.rejected} rejected, {self.recoveries} recoveries)'
