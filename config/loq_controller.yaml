@@ -3,7 +3,7 @@
 # measures (startup, supervisor, dither, torque_rate_limit, ...) take their values
 # from the preset; set any of them here to override it.
 # Start: ros_ws/install/loq_controller/lib/loq_controller/loq_controller --ros-args --params-file config/loq_controller.yaml
-loq_controller:
+/**:
   ros__parameters:
     use_sim_time: true
     # controller preset: default (every start-up measure found useful) or thesis (the pure law

@@ -1,7 +1,7 @@
 # Defaults of the puma_sim node (the simulated PUMA arm), written by
 # scripts/write_node_configs.py from puma_sim/config.py parameter_specs().
 # Start: ros_ws/install/puma_sim/lib/puma_sim/puma_sim --ros-args --params-file config/puma_sim.yaml
-puma_sim:
+/**:
   ros__parameters:
     # arm: 'puma3' = the 3-joint closed form of thesis Appendix A (plant of ch. 7); 'puma600'
     # = the six-joint PUMA 600 of chapter 2 (tables 2.2-2.4); 'urdf' = the URDF of

@@ -4,7 +4,7 @@
 # printed reading is preset_overrides '{network: single_layer}' (MRLS, gamma_min
 # 0.7): with the pure law it diverged in every run measured.
 # Start: ros_ws/install/sernn_ident/lib/sernn_ident/sernn_ident --ros-args --params-file config/sernn_ident.yaml
-sernn_ident:
+/**:
   ros__parameters:
     use_sim_time: true
     # identifier options: a preset name in config/presets/ or a YAML path

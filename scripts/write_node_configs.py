@@ -42,7 +42,8 @@ def _lines(specs, values):
 
 
 def _document(node, header, lines):
-    return '\n'.join([*(f'# {h}' for h in header), f'{node}:', '  ros__parameters:',
+    # '/**:' so that the file applies under any namespace (-r __ns:=/arm1, launch files)
+    return '\n'.join([*(f'# {h}' for h in header), '/**:', '  ros__parameters:',
                       *lines]) + '\n'
 
 

@@ -65,7 +65,7 @@ def test_scenario_identifier_defaults_are_the_node_defaults():
 
 
 def params(node):
-    return yaml.safe_load((CONFIG / f'{node}.yaml').read_text())[node]['ros__parameters']
+    return yaml.safe_load((CONFIG / f'{node}.yaml').read_text())['/**']['ros__parameters']
 
 
 def test_controller_file_lists_the_default_preset_values():

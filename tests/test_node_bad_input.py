@@ -133,7 +133,7 @@ def test_controller_waits_for_the_snapshot_of_its_own_sample(launch, test_node):
 
     import yaml
     params = yaml.safe_load((CONFIG_DIR / 'loq_controller.yaml').read_text())
-    params = params['loq_controller']['ros__parameters']
+    params = params['/**']['ros__parameters']
     names = set(ControllerConfig.__dataclass_fields__)
     config = ControllerConfig.from_dict({k: v for k, v in params.items() if k in names},
                                         preset=params['preset'])

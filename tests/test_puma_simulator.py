@@ -232,7 +232,7 @@ def test_default_yaml_is_valid():
     from pathlib import Path
     import yaml
     path = Path(__file__).resolve().parents[1] / 'config' / 'puma_sim.yaml'
-    params = yaml.safe_load(path.read_text())['puma_sim']['ros__parameters']
+    params = yaml.safe_load(path.read_text())['/**']['ros__parameters']
     from puma_sim.node import NODE_ONLY_PARAMETERS
     cfg = SimulatorConfig.from_dict(
         {k: v for k, v in params.items() if k not in NODE_ONLY_PARAMETERS})

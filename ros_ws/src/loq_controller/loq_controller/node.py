@@ -103,7 +103,7 @@ class LoqControllerNode(Node):
                 raise NodeParameterError(
                     f"parameter 'oracle_sim_params_file' = {path!r} is not allowed: "
                     f'{type(error).__name__}: {error}; expected a puma_sim params file '
-                    '({node: {ros__parameters: ...}})') from None
+                    '({/**: {ros__parameters: ...}})') from None
         self.core = LoqController(
             self.config, self.reference,
             model=self.oracle.model if self.oracle is not None else None)
@@ -127,14 +127,14 @@ class LoqControllerNode(Node):
         self.wall = Clock(clock_type=ClockType.STEADY_TIME)
 
         self.command_pub = self.create_publisher(
-            Float64MultiArray, '/effort_controller/commands', LOCKSTEP_QOS)
+            Float64MultiArray, 'effort_controller/commands', LOCKSTEP_QOS)
         self.reference_pub = self.create_publisher(
-            JointState, '/loq_controller/reference', REFERENCE_QOS)
+            JointState, 'loq_controller/reference', REFERENCE_QOS)
         self.estimate_pub = self.create_publisher(
-            JointState, '/loq_controller/state_estimate', LOCKSTEP_QOS)
+            JointState, 'loq_controller/state_estimate', LOCKSTEP_QOS)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        self.create_subscription(JointState, '/joint_states', self.on_joint_states, LOCKSTEP_QOS)
-        self.create_subscription(Float64MultiArray, '/sernn/weights', self.on_weights,
+        self.create_subscription(JointState, 'joint_states', self.on_joint_states, LOCKSTEP_QOS)
+        self.create_subscription(Float64MultiArray, 'sernn/weights', self.on_weights,
                                  LOCKSTEP_QOS)
         self.create_timer(0.005, self.on_timeout_check, clock=self.wall)
         # On the node clock: with use_sim_time, diagnostics follow the simulation.
@@ -306,7 +306,8 @@ class LoqControllerNode(Node):
                   'rejected_states': self.rejections.total('states'),
                   'rejected_snapshots': self.rejections.total('snapshots'),
                   **self.rejections.as_values()}
-        status = DiagnosticStatus(name='loq_controller: controller', hardware_id='sernn')
+        status = DiagnosticStatus(
+            name=f"{self.get_fully_qualified_name().lstrip('/')}: controller", hardware_id='sernn')
         degraded = self.counts['stale_snapshots'] + self.counts['no_snapshot'] \
             + self.rejections.total()
         status.level = DiagnosticStatus.WARN if degraded else DiagnosticStatus.OK

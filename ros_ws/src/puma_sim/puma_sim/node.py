@@ -148,13 +148,13 @@ class PumaSimNode(Node):
         self._rate_mark = (self._start_wall, 0)
         self._step_rate = 0.0
 
-        self.state_pub = self.create_publisher(JointState, '/joint_states', RELIABLE)
-        self.truth_pub = self.create_publisher(JointState, '/puma/ground_truth', RELIABLE)
+        self.state_pub = self.create_publisher(JointState, 'joint_states', RELIABLE)
+        self.truth_pub = self.create_publisher(JointState, 'puma/ground_truth', RELIABLE)
         # (a keep-last-10 /clock writer dropped samples to a busy recorder under load)
         self.clock_pub = self.create_publisher(Clock, '/clock', RELIABLE)
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', RELIABLE)
         self.command_sub = self.create_subscription(
-            Float64MultiArray, '/effort_controller/commands', self._on_command, RELIABLE)
+            Float64MultiArray, 'effort_controller/commands', self._on_command, RELIABLE)
         add_set_callback(self, parameter_specs(self.config.arm_model, self.arm),
                          self._apply_parameter, self.sim.n)
         warn_undeclared(self)
@@ -415,7 +415,7 @@ class PumaSimNode(Node):
         status = DiagnosticStatus()
         warn = self._state == 'safe_stop' or stalled
         status.level = DiagnosticStatus.WARN if warn else DiagnosticStatus.OK
-        status.name = 'puma_sim'
+        status.name = self.get_fully_qualified_name().lstrip('/')
         status.hardware_id = 'puma_sim'
         status.message = f'waiting for command u({sim.k})' if stalled else self._state
         values = {

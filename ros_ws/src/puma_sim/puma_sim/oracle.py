@@ -22,7 +22,7 @@ class OracleModel:
 
     @classmethod
     def from_params_file(cls, path):
-        """From a ``puma_sim`` params file (``{node: {ros__parameters: ...}}``)."""
+        """From a ``puma_sim`` params file (its one section: ``/**`` or the node name)."""
         with open(path) as stream:
             document = yaml.safe_load(stream)
         params = next(iter(document.values()))['ros__parameters']

@@ -110,5 +110,6 @@ def write_node_params(scenario, directory, state_readers=2, statistics_dir=None)
         for node in params:
             params[node]['statistics_file'] = str(Path(statistics_dir).resolve() / f'{node}.json')
     for node, values in params.items():
-        paths[node].write_text(yaml.safe_dump({node: {'ros__parameters': values}}))
+        # '/**': the file applies to the node under any namespace (launch files, ns:=/arm1)
+        paths[node].write_text(yaml.safe_dump({'/**': {'ros__parameters': values}}))
     return paths
