@@ -3,7 +3,8 @@
 # - AMENT_PREFIX_PATH = workspace install + venv prefix (the message
 #   packages' share/ lives in the venv; install/setup.bash drops it);
 # - DDS discovery restricted to this host (never multicast off-machine);
-# - a ROS_DOMAIN_ID: kept if set, else a free one is locked for this shell.
+# - ROS_DOMAIN_ID is left as it is (sernn-experiment run uses it when set,
+#   a free private domain otherwise).
 _root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 source "$_root/.venv/bin/activate"
 if [ -f "$_root/ros_ws/install/setup.bash" ]; then

@@ -1,7 +1,9 @@
 """``sernn-experiment run SCENARIO``: the closed-loop experiment over DDS, recorded.
 
 Starts the recorder, ``sernn_ident``, ``loq_controller`` and ``puma_sim`` as
-separate processes in a ROS domain of their own (lockstep), shows progress
+separate processes (lockstep) in the ROS domain ``ROS_DOMAIN_ID`` names when
+it is set (so that ``ros2 topic echo`` or a plotter can watch the run live;
+:func:`experiment_domain`), else in a free domain of their own; shows progress
 (sim time, rate) while the sim runs the scenario's duration, stops
 everything cleanly (controller and identifier first, the recorder last, so
 that it takes every message), then writes the experiment folder::
@@ -22,6 +24,7 @@ refused. The default folder ``results/<name>_seed<seed>`` stays inside
 ``results/``: a scenario name must be a plain name (no ``/``, no ``..``).
 """
 
+import contextlib
 import json
 import os
 import shutil
@@ -235,6 +238,46 @@ def _store_scenario(bag, scenario):
     path.write_text(yaml.safe_dump(document, sort_keys=False))
 
 
+#: Domain ids ROS 2 accepts (rmw: 0-232; 0-101 are safe with the default ports on Linux).
+DOMAIN_RANGE = (0, 232)
+
+
+def user_domain(environ=None):
+    """``ROS_DOMAIN_ID`` of ``environ`` (default ``os.environ``) as an int; None if unset
+    or empty.
+
+    Raises
+    ------
+    InputError
+        it is not an integer in :data:`DOMAIN_RANGE`.
+    """
+    text = (os.environ if environ is None else environ).get('ROS_DOMAIN_ID', '').strip()
+    if not text:
+        return None
+    low, high = DOMAIN_RANGE
+    if not text.isdigit() or not low <= int(text) <= high:
+        raise InputError(f'ROS_DOMAIN_ID = {text!r} is not allowed: an integer in '
+                         f'[{low}, {high}], or unset for a private domain')
+    return int(text)
+
+
+@contextlib.contextmanager
+def experiment_domain(environ=None):
+    """The run's ROS domain: ``(id, where it came from)``.
+
+    The user's (:func:`user_domain`) when ``ROS_DOMAIN_ID`` is set, so that the
+    run can be watched live; else a free domain locked for the run
+    (``domain_coordinator``), so that nothing else on the machine joins it.
+    """
+    domain = user_domain(environ)
+    if domain is not None:
+        yield domain, 'from ROS_DOMAIN_ID: watch it live there'
+        return
+    from domain_coordinator import domain_id as locked_domain_id
+    with locked_domain_id() as domain:
+        yield domain, 'a private domain; set ROS_DOMAIN_ID to watch the run live'
+
+
 def run_experiment(scenario, out, force=False, stream=sys.stdout):
     """Run ``scenario`` (a Scenario, name or path) over DDS into folder ``out``.
 
@@ -245,17 +288,17 @@ def run_experiment(scenario, out, force=False, stream=sys.stdout):
     """
     if isinstance(scenario, (str, Path)):
         scenario = load_scenario(scenario)
+    user_domain()                       # a bad ROS_DOMAIN_ID fails before any folder is made
     out = _prepare(out, force)
     say = lambda text: print(text, file=stream, flush=True)  # noqa: E731
     paths = write_node_params(scenario, out / 'params', state_readers=3,
                               statistics_dir=out / 'statistics')
-    from domain_coordinator import domain_id as locked_domain_id
     processes = []
-    with locked_domain_id() as domain:
+    with experiment_domain() as (domain, origin):
         env = dict(os.environ, ROS_DOMAIN_ID=str(domain),
                    ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', PYTHONUNBUFFERED='1')
         say(f'[experiment] {scenario.name}: seed {scenario.seed}, {scenario.duration} s, '
-            f'ROS_DOMAIN_ID {domain}, output {out}')
+            f'ROS_DOMAIN_ID {domain} ({origin}), output {out}')
         progress = None
         try:
             # Every topic is subscribed at once (types given), so that the sim sees
