@@ -21,6 +21,11 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
 
+  <!-- ros2 launch only (launch/): not on PyPI; the nodes run without them -->
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
+
   <test_depend>python3-pytest</test_depend>
 
   <export>
