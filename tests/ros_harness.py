@@ -243,6 +243,26 @@ class TestNode:
         self._thread.join(timeout=5.0)
 
 
+def call_service(node, srv_type, name, request, timeout):
+    """Call service ``name`` from the rclpy ``node``; return the response.
+
+    A response sent before the client's response reader is matched is lost
+    (a known DDS service race): the request is sent again after 2 s, so it
+    must be one that may be applied twice.
+    """
+    client = node.create_client(srv_type, name)
+    wait_for(lambda: client.wait_for_service(timeout_sec=0.1), timeout, what=f'service {name}')
+    deadline = time.monotonic() + timeout
+    while True:
+        future = client.call_async(request)
+        try:
+            wait_for(future.done, 2.0, what=f'{name} response')
+            return future.result()
+        except TimeoutError:
+            if time.monotonic() > deadline:
+                raise
+
+
 class random_start_selector:
     """Domain-id selector for ``domain_coordinator`` starting at a random id."""
 
