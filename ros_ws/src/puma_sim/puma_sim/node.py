@@ -289,8 +289,8 @@ class PumaSimNode(Node):
             return
         if not ready:
             self.get_logger().warn(
-                f'startup_timeout: after {waited:.1f} s, /joint_states has {subscribers} '
-                f'subscriber(s) (want {self.config.min_state_subscribers}) and '
+                f'startup_timeout: after {waited:.1f} s, {self.state_pub.topic_name} has '
+                f'{subscribers} subscriber(s) (want {self.config.min_state_subscribers}) and '
                 f'{self.command_sub.topic_name} {commanders} publisher(s) (want 1): '
                 'publishing state 0 anyway; waiting for u(0)')
         self.startup_timer.cancel()
@@ -399,7 +399,8 @@ class PumaSimNode(Node):
             # Reported once its readers (a recorder's too) are matched: on the console
             # until then, so that a recorded run's diagnostics are all in its bag.
             self.get_logger().info(
-                f'waiting: /joint_states has {self.state_pub.get_subscription_count()} of '
+                f'waiting: {self.state_pub.topic_name} has '
+                f'{self.state_pub.get_subscription_count()} of '
                 f'{self.config.min_state_subscribers} subscribers', throttle_duration_sec=5.0)
             return
         if self.config.mode == 'realtime' or stalled or not self._started:

@@ -28,7 +28,8 @@ Arguments:
     complete, reproducible bag use ``sernn-experiment run``, which also waits
     until the recorder has matched every publisher.
 ``exit_with_sim``
-    ``true`` (default): the launch ends when the sim has run its duration.
+    ``true`` (default): the launch ends when the sim has run its duration
+    (every sim of the launch, when it is included more than once).
 """
 
 import os
@@ -76,6 +77,14 @@ def _params_files(context, arg):
             [LogInfo(msg=f'scenario {loaded.name!r}: params files in {directory}')])
 
 
+def _sim_finished(context, running, name):
+    """Shut the launch down once the last sim of the launch has finished."""
+    running.discard(name)
+    if running:
+        return [LogInfo(msg=f'{name} finished; waiting for {sorted(running)}')]
+    return [Shutdown(reason=f'{name} finished, the last sim of the launch')]
+
+
 def _loop(context):
     def arg(name):
         return context.launch_configurations.get(name, '')
@@ -100,8 +109,15 @@ def _loop(context):
         sim,
     ]
     if _truthy(arg('exit_with_sim')):
+        # shared by every loop of the launch (two_arms.launch.py includes this file twice)
+        running = context.get_locals_as_dict().get('sernn_running_sims')
+        if running is None:
+            running = set()
+            context.extend_globals({'sernn_running_sims': running})
+        running.add(f'{ns}/puma_sim')
         actions.append(RegisterEventHandler(OnProcessExit(
-            target_action=sim, on_exit=[Shutdown(reason=f'{ns}/puma_sim finished')])))
+            target_action=sim, on_exit=[OpaqueFunction(
+                function=_sim_finished, args=[running, f'{ns}/puma_sim'])])))
     if record:
         bag = arg('bag') or time.strftime('closed_loop_%Y%m%d_%H%M%S')
         topics = [f'{ns}/{topic}' for topic in LOOP_TOPICS] + ['/diagnostics']

@@ -1,7 +1,7 @@
 <!-- The closed loop in XML: the three nodes with their params files, under a namespace.
      ros2 launch sernn_experiment closed_loop.launch.xml [namespace:=/arm1] [mode:=realtime]
-         [sim_params:=F] [ident_params:=F] [controller_params:=F]
-     (scenarios, duration and recording: closed_loop.launch.py). Under a namespace the
+         [sim_params:=F] [ident_params:=F] [controller_params:=F] [duration:=S]
+     (scenarios, recording, exit with the sim: closed_loop.launch.py). Under a namespace the
      loop's sim time is <namespace>/clock; give namespace with a leading '/'. -->
 <launch>
   <arg name="namespace" default="" description="namespace of the loop (e.g. /arm1)"/>
@@ -10,6 +10,7 @@
   <arg name="controller_params"
        default="$(find-pkg-share loq_controller)/config/loq_controller.yaml"/>
   <arg name="mode" default="lockstep" description="the sim's timing: lockstep or realtime"/>
+  <arg name="duration" default="0.0" description="the sim's duration [s]; 0: until stopped"/>
   <group>
     <push-ros-namespace namespace="$(var namespace)"/>
     <set_remap from="/clock" to="$(var namespace)/clock"/>
@@ -23,6 +24,7 @@
       <param from="$(var sim_params)"/>
       <param name="mode" value="$(var mode)"/>
       <param name="min_state_subscribers" value="2"/>
+      <param name="duration" value="$(var duration)"/>
     </node>
   </group>
 </launch>

@@ -7,7 +7,7 @@ Each loop is ``closed_loop.launch.py`` with its own namespace and params
 (a scenario per arm; empty: the installed ``config/<node>.yaml``); their
 topics and sim clocks (``/arm1/clock``, ``/arm2/clock``) are separate, and
 both publish on ``/diagnostics`` under their node names (``arm1/sernn_ident: ...``).
-The launch ends when the first sim has run its duration.
+The launch ends when both sims have run their duration.
 """
 
 import os
