@@ -1,7 +1,8 @@
 """``loq_controller``: LOQ torques from the latest SERNN weights, as a ROS 2 node.
 
 A thin adapter over :class:`loq_controller.controller.LoqController`.
-Topics (remappable):
+Topics (remappable; relative names, shown in the root namespace, except
+``/diagnostics``):
 
 ``/joint_states`` (sensor_msgs/JointState, in)
     sample k: measured velocity y(k).

@@ -5,6 +5,9 @@ messages into arrays, calls it, and publishes.
 
 Topics (names remappable)
 -------------------------
+Names as in the root namespace: they are relative and follow the node's
+namespace, except ``/clock`` and ``/diagnostics`` (remap ``/clock`` per arm).
+
 ``/joint_states`` (sensor_msgs/JointState, published)
     ``name`` = ``joint_names``; ``velocity`` = measured (noisy) qd(k) [rad/s];
     ``effort`` = torque applied over the last step k-1 -> k, after saturation
