@@ -5,6 +5,9 @@ messages into arrays, calls it, and publishes.
 
 Topics (names remappable)
 -------------------------
+Names as in the root namespace: they are relative and follow the node's
+namespace, except ``/clock`` and ``/diagnostics`` (remap ``/clock`` per arm).
+
 ``/joint_states`` (sensor_msgs/JointState, published)
     ``name`` = ``joint_names``; ``velocity`` = measured (noisy) qd(k) [rad/s];
     ``effort`` = torque applied over the last step k-1 -> k, after saturation
@@ -148,13 +151,13 @@ class PumaSimNode(Node):
         self._rate_mark = (self._start_wall, 0)
         self._step_rate = 0.0
 
-        self.state_pub = self.create_publisher(JointState, '/joint_states', RELIABLE)
-        self.truth_pub = self.create_publisher(JointState, '/puma/ground_truth', RELIABLE)
+        self.state_pub = self.create_publisher(JointState, 'joint_states', RELIABLE)
+        self.truth_pub = self.create_publisher(JointState, 'puma/ground_truth', RELIABLE)
         # (a keep-last-10 /clock writer dropped samples to a busy recorder under load)
         self.clock_pub = self.create_publisher(Clock, '/clock', RELIABLE)
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', RELIABLE)
         self.command_sub = self.create_subscription(
-            Float64MultiArray, '/effort_controller/commands', self._on_command, RELIABLE)
+            Float64MultiArray, 'effort_controller/commands', self._on_command, RELIABLE)
         add_set_callback(self, parameter_specs(self.config.arm_model, self.arm),
                          self._apply_parameter, self.sim.n)
         warn_undeclared(self)
@@ -289,8 +292,8 @@ class PumaSimNode(Node):
             return
         if not ready:
             self.get_logger().warn(
-                f'startup_timeout: after {waited:.1f} s, /joint_states has {subscribers} '
-                f'subscriber(s) (want {self.config.min_state_subscribers}) and '
+                f'startup_timeout: after {waited:.1f} s, {self.state_pub.topic_name} has '
+                f'{subscribers} subscriber(s) (want {self.config.min_state_subscribers}) and '
                 f'{self.command_sub.topic_name} {commanders} publisher(s) (want 1): '
                 'publishing state 0 anyway; waiting for u(0)')
         self.startup_timer.cancel()
@@ -399,7 +402,8 @@ class PumaSimNode(Node):
             # Reported once its readers (a recorder's too) are matched: on the console
             # until then, so that a recorded run's diagnostics are all in its bag.
             self.get_logger().info(
-                f'waiting: /joint_states has {self.state_pub.get_subscription_count()} of '
+                f'waiting: {self.state_pub.topic_name} has '
+                f'{self.state_pub.get_subscription_count()} of '
                 f'{self.config.min_state_subscribers} subscribers', throttle_duration_sec=5.0)
             return
         if self.config.mode == 'realtime' or stalled or not self._started:
@@ -415,7 +419,7 @@ class PumaSimNode(Node):
         status = DiagnosticStatus()
         warn = self._state == 'safe_stop' or stalled
         status.level = DiagnosticStatus.WARN if warn else DiagnosticStatus.OK
-        status.name = 'puma_sim'
+        status.name = self.get_fully_qualified_name().lstrip('/')
         status.hardware_id = 'puma_sim'
         status.message = f'waiting for command u({sim.k})' if stalled else self._state
         values = {
