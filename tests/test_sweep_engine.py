@@ -1,7 +1,8 @@
 """The sweep's engine (sernn_experiment.sweep_engine): Dask equals serial; bad addresses refused.
 
-A small sweep on a local Dask cluster of 2 worker processes gives exactly the
-records of the same sweep run serially in this process (wall time aside);
+A small sweep on a local Dask cluster of 2 worker processes, or through the
+address of a running scheduler, gives exactly the records of the same sweep
+run serially in this process (wall time aside);
 results come back in task order, from worker processes at the niceness asked
 for; a scheduler address that cannot be reached (option or environment
 variable) is one line naming it, exit 2, before any output is written.
@@ -34,6 +35,18 @@ def test_local_cluster_sweep_equals_serial_sweep(tmp_path):
     assert dask == serial        # every metric, bit for bit (JSON floats round-trip)
     # the two runs of one controller differ (seeds 1, 2): the comparison has teeth
     assert serial[0]['metrics'] != serial[1]['metrics']
+
+
+def test_sweep_through_a_scheduler_address_equals_serial_sweep(tmp_path):
+    from distributed import LocalCluster
+    from sernn_experiment import sweep
+    small = SMALL[:-1]                         # one controller: loq_default
+    assert sweep.main(small + ['--serial', '--out', str(tmp_path / 'serial')]) == 0
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                      dashboard_address=None) as cluster:
+        assert sweep.main(small + ['--scheduler', cluster.scheduler_address,
+                                   '--out', str(tmp_path / 'remote')]) == 0
+    assert _records(tmp_path / 'remote') == _records(tmp_path / 'serial')
 
 
 def test_map_tasks_keeps_task_order_in_niced_worker_processes():
