@@ -24,11 +24,22 @@ from ros_harness import call_service
 from sernn_experiment.closed_loop import run
 from sernn_experiment.node_params import write_node_params
 from sernn_experiment.scenario import load_scenario
+from sernn_node_common.command import command_header
+from sernn_node_common.weight_snapshot import decode_snapshot
 
 DURATION = 1.5      # [s] sim time: 150 samples
 ARMS = {'/arm1': ('thesis_7_4_2', 7), '/arm2': ('thesis_7_4_1', 8)}
 TOPICS = {'joint_states': JointState, 'effort_controller/commands': Float64MultiArray,
           'sernn/weights': Float64MultiArray, 'puma/ground_truth': JointState}
+
+
+def first_answers(commands):
+    """The torques of the first command answering each state, in stamp order (under
+    load the controller answers a state the sim resent a second time, same torques)."""
+    by_stamp = {}
+    for msg in commands:
+        by_stamp.setdefault(command_header(msg)[0], msg.data)
+    return np.array([by_stamp[stamp] for stamp in sorted(by_stamp)])
 
 
 def namespace_args(ns):
@@ -72,17 +83,24 @@ def test_two_namespaced_loops_in_one_domain_do_not_interfere(launch, test_node, 
     for ns in ARMS:
         commands = collectors[(ns, 'effort_controller/commands')].wait_for_count(
             samples, timeout=60.0, what=f'{ns} commands')
-        torques = np.array([m.data for m in commands])
+        torques = first_answers(commands)
         np.testing.assert_array_equal(torques[:samples], expected[ns].log['u'],
                                       err_msg=f'{ns}: torques differ from its in-process run')
-        # counts per topic: one message per sample (state k = 0..K: K + 1 states)
-        counts = {topic: len(collectors[(ns, topic)]) for topic in TOPICS}
-        assert counts['joint_states'] == samples + 1, (ns, counts)
-        assert counts['puma/ground_truth'] == samples + 1, (ns, counts)
-        assert samples <= counts['sernn/weights'] <= samples + 1, (ns, counts)
+        # counts per topic: one sample each (state k = 0..K: K + 1 states); under load
+        # the sim resends a state whose command is late, so count distinct stamps
+        states = {(m.header.stamp.sec, m.header.stamp.nanosec)
+                  for m in collectors[(ns, 'joint_states')].messages}
+        truth_stamps = {(m.header.stamp.sec, m.header.stamp.nanosec)
+                        for m in collectors[(ns, 'puma/ground_truth')].messages}
+        snapshots = {decode_snapshot(m).sample for m in collectors[(ns, 'sernn/weights')].messages}
+        assert len(states) == samples + 1, (ns, len(states))
+        assert truth_stamps == states, ns
+        assert samples <= len(snapshots) <= samples + 1, (ns, len(snapshots))
         # tracking: the true position on the wire follows this arm's reference
-        truth = collectors[(ns, 'puma/ground_truth')].wait_for_count(samples + 1, 10.0)
-        q = np.array([m.position for m in truth[:samples]])
+        truth = {}
+        for m in collectors[(ns, 'puma/ground_truth')].messages:
+            truth.setdefault((m.header.stamp.sec, m.header.stamp.nanosec), m.position)
+        q = np.array([truth[stamp] for stamp in sorted(truth)][:samples])
         q_d = expected[ns].log['q_d']
         rms = np.sqrt(np.mean((q - q_d) ** 2))
         assert rms < 0.1 * np.sqrt(np.mean(q_d ** 2)), (ns, rms)
