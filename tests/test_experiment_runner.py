@@ -109,6 +109,8 @@ def independent_metrics(bag, settle_time=0.5):
         'max_true_position_error': float(np.abs(q - q_d)[after].max()),
         'per_joint_rms_true_position': np.sqrt(np.mean((q - q_d)[after] ** 2, axis=0)),
         'per_joint_max_true_position_error': np.abs(q - q_d).max(axis=0),
+        # smoothness (sernn_experiment.smoothness): per-sample change after settle_time
+        'per_joint_du_rms': np.sqrt(np.mean(np.diff(u[after], axis=0) ** 2, axis=0)),
     }
 
 
@@ -128,6 +130,7 @@ def test_report_from_the_bag_alone_recomputes_the_metrics(two_runs, tmp_path):
                                expected['per_joint_rms_true_position'], rtol=1e-12)
     np.testing.assert_allclose(per_joint['max_true_position_error'],
                                expected['per_joint_max_true_position_error'], rtol=1e-12)
+    np.testing.assert_allclose(per_joint['du_rms'], expected['per_joint_du_rms'], rtol=1e-12)
     assert (tmp_path / 'report.md').exists()
     assert {p.name for p in (tmp_path / 'plots').iterdir()} >= {
         'tracking.png', 'errors.png', 'torque_and_identification.png',

@@ -148,6 +148,8 @@ def summarize(log, torque_limit, pickup_time=None, settle_time=0.5):
         'dead_reckoning_floor': _rms_per_joint(cut['Y'][after] - cut['q'][after]),
         'max_true_position_error': np.nanmax(np.abs(cut['q'] - cut['q_d']), axis=0),
     }
+    for name in ('du_rms', 'torque_rate_rms', 'power_above', 'limit_fraction'):
+        per_joint[name] = [metrics.pop(f'{name}_j{j + 1}') for j in range(cut['u'].shape[1])]
     metrics['per_joint'] = {k: [float(x) for x in v] for k, v in per_joint.items()}
     metrics['samples'] = K
     metrics['sample_time'] = Ts
@@ -266,6 +268,19 @@ def write_report(summary, plots, directory):
                        ('dead_reckoning_floor', 'dead-reckoning floor [rad]')):
         per = ', '.join(f'{v:.4f}' for v in m['per_joint'][key])
         lines.append(f'| {label} | {m[key]:.4f} | {per} |')
+    lines += ['', "Torque smoothness (command, after 0.5 s; "
+              "`sernn_experiment/smoothness.py`):", '',
+              '| torque | all joints | per joint |', '|---|---|---|']
+    cutoff = m.get('power_cutoff', 10.0)
+    for key, label, fmt in (('du_rms', 'change per sample dU, RMS [N m]', '.3g'),
+                            ('torque_rate_rms', 'rate, RMS [N m/s]', '.4g'),
+                            ('power_above', f'share of power above {cutoff:g} Hz '
+                             '(all: worst joint)', '.3f'),
+                            ('limit_fraction', 'share of samples at a limit (whole run; '
+                             'all: any joint)', '.3f')):
+        if key in m:
+            per = ', '.join(_num(v, fmt) for v in m['per_joint'][key])
+            lines.append(f'| {label} | {_num(m[key], fmt)} | {per} |')
     lines += ['', f"Time to first reach 0.05 rad: {m['time_to_reach']} s; torque RMS "
               f"{m['torque_rms']:.2f} N m; payload compensation time "
               f"{m.get('payload_compensation_time')} s.", '',
@@ -277,6 +292,10 @@ def write_report(summary, plots, directory):
         lines += [f'![{Path(path).stem}]({Path(path).relative_to(directory)})', '']
     (directory / 'report.md').write_text('\n'.join(lines))
     return directory / 'report.md'
+
+
+def _num(value, fmt):
+    return 'n/a' if value is None else format(value, fmt)
 
 
 def report_from_bag(bag, directory=None, published=None):

@@ -22,6 +22,10 @@ named; "after 0.5 s" means samples with t >= ``settle_time``):
     (0.05 rad) *and stays* there for ``reach_hold`` (0.2 s); ``inf`` if never.
 ``torque_rms``
     RMS over joints and samples of the command [N m], whole run.
+``du_rms``, ``torque_rate_rms``, ``power_above``, ``limit_fraction``
+    smoothness of the command (:mod:`sernn_experiment.smoothness`: per-sample
+    change RMS [N m], rate RMS [N m/s], share of power above ``power_cutoff``
+    (10 Hz), share of samples at a limit); per joint as ``<name>_j1`` ...
 ``payload_compensation_time``
     the controller's own tracking error |Y - q_d| (max joint, 0.2 s trailing
     moving RMS, "level") is compared with ``threshold = max(1.5 x its highest
@@ -35,6 +39,8 @@ named; "after 0.5 s" means samples with t >= ``settle_time``):
 
 import numpy as np
 
+from .smoothness import DEFAULT_CUTOFF, smoothness_metrics
+
 DEFAULTS = {
     'settle_time': 0.5,
     'divergence_error': 1.0,
@@ -46,6 +52,7 @@ DEFAULTS = {
     'payload_search': 2.0,
     'payload_floor': 0.005,
     'payload_hold': 0.3,
+    'power_cutoff': DEFAULT_CUTOFF,
 }
 
 
@@ -134,6 +141,12 @@ def compute_metrics(log, Ts, torque_limit, pickup_time=None, **options):
     }
     for j in range(q.shape[1]):
         out[f'rms_true_position_j{j + 1}'] = _rms(e_true[after, j]) if finite else float('inf')
+    smooth = smoothness_metrics(t, u, Ts, limit, opt['settle_time'], opt['power_cutoff'])
+    for name in ('du_rms', 'torque_rate_rms', 'power_above', 'limit_fraction'):
+        out[name] = smooth[name]
+        for j, value in enumerate(smooth[f'{name}_per_joint']):
+            out[f'{name}_j{j + 1}'] = value
+    out['power_cutoff'] = smooth['power_cutoff']
     if pickup_time is not None and pickup_time >= 0 and finite and t[-1] > pickup_time:
         k_p = int(round(pickup_time / Ts))
         window = max(1, int(round(opt['payload_window'] / Ts)))

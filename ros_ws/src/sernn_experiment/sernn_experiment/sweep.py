@@ -43,7 +43,11 @@ from sernn_experiment.sweep_catalogue import (
 #: metrics tabulated (name, unit, lower is better)
 TABLE = (('rms_true_position', 'rad'), ('rms_estimated_position', 'rad'),
          ('rms_true_velocity', 'rad/s'), ('dead_reckoning_floor', 'rad'),
-         ('time_to_reach', 's'), ('torque_rms', 'N m'), ('payload_compensation_time', 's'))
+         ('time_to_reach', 's'), ('torque_rms', 'N m'), ('payload_compensation_time', 's'),
+         ('du_rms', 'N m'), ('torque_rate_rms', 'N m/s'), ('power_above', 'share'),
+         ('limit_fraction', 'share'))
+#: per-joint smoothness metrics of the smoothness table (``<name>_j1`` ... in a run's metrics)
+SMOOTHNESS = ('du_rms', 'power_above', 'limit_fraction')
 
 
 def _init_worker(niceness):
@@ -230,7 +234,55 @@ def per_arm(records):
     return rows
 
 
-def markdown(rows, header, ref_rows=(), arm_rows=()):
+def smoothness(records):
+    """Per condition and controller: medians of true position RMS and of :data:`SMOOTHNESS`.
+
+    Returns
+    -------
+    list of dict
+        ``true`` (median true position RMS), ``floor``, and for each name of
+        :data:`SMOOTHNESS` the list of per-joint medians.
+    """
+    groups = {}
+    for r in records:
+        groups.setdefault((r['condition'], r['controller']), []).append(r['metrics'])
+    rows = []
+    for (condition, controller), m in sorted(groups.items()):
+        def median(name):
+            vals = np.array([x.get(name, np.nan) for x in m], dtype=float)
+            vals = vals[~np.isnan(vals)]
+            return float(np.median(vals)) if vals.size else float('nan')
+        row = {'condition': condition, 'controller': controller, 'runs': len(m),
+               'diverged': sum(bool(x.get('diverged')) for x in m),
+               'true': median('rms_true_position'), 'own': median('rms_estimated_position'),
+               'floor': median('dead_reckoning_floor'),
+               'cutoff': median('power_cutoff')}
+        joints = sorted({int(k.rsplit('_j', 1)[1]) for x in m for k in x
+                         if k.startswith('du_rms_j')})
+        for name in SMOOTHNESS:
+            row[name] = [median(f'{name}_j{j}') for j in joints]
+        rows.append(row)
+    return rows
+
+
+def smoothness_markdown(rows):
+    """The smoothness table (issue 17) as markdown lines."""
+    cutoff = next((r['cutoff'] for r in rows if not math.isnan(r['cutoff'])), 10.0)
+    lines = ['\n## Torque smoothness (medians; per joint 1 / 2 / ...)\n',
+             '| condition | controller | runs | diverged | true position RMS [rad] | '
+             'own estimate [rad] | floor [rad] | dU RMS per sample [N m] | '
+             f'power > {cutoff:g} Hz | at a limit |', '|' + '---|' * 10]
+    for r in rows:
+        def joints(name, fmt):
+            return ' / '.join('n/a' if math.isnan(v) else format(v, fmt) for v in r[name])
+        lines.append(f"| {r['condition']} | {r['controller']} | {r['runs']} | "
+                     f"{r['diverged']} | {_fmt(r['true'])} | {_fmt(r['own'])} | "
+                     f"{_fmt(r['floor'])} | {joints('du_rms', '.3g')} | "
+                     f"{joints('power_above', '.2f')} | {joints('limit_fraction', '.3f')} |")
+    return lines
+
+
+def markdown(rows, header, ref_rows=(), arm_rows=(), smooth_rows=()):
     """The summary as a markdown document."""
     lines = [f'# Closed-loop sweep\n\n{header}\n',
              'Median / worst over all runs of a condition and controller (worst = max; '
@@ -246,6 +298,8 @@ def markdown(rows, header, ref_rows=(), arm_rows=()):
         cells += [f"{_fmt(r[f'{n}_median'])} / {_fmt(r[f'{n}_worst'])}" for n, _ in TABLE]
         cells.append(_fmt(r['true_over_floor_median']))
         lines.append('| ' + ' | '.join(cells) + ' |')
+    if smooth_rows:
+        lines += smoothness_markdown(smooth_rows)
     if ref_rows:
         lines.append('\n## Per reference (medians)\n')
         lines.append('| condition | reference | controller | runs | diverged | '
@@ -330,7 +384,8 @@ def main(argv=None):
         rows = summarise(records)
         header = 'Commands: ' + '; '.join(f'`{c.strip()}`' for c in commands) + \
             f'  \n{len(records)} runs.'
-        text = markdown(rows, header, per_reference(records), per_arm(records))
+        text = markdown(rows, header, per_reference(records), per_arm(records),
+                        smoothness(records))
         (out / 'sweep.md').write_text(text)
         (out / 'sweep.json').write_text(strict_json.dumps({'command': commands, 'summary': rows,
                                                            'runs': records}))
@@ -385,7 +440,8 @@ def main(argv=None):
               f'wall time {time.time() - t0:.0f} s.')
     (out / 'sweep.json').write_text(strict_json.dumps({'command': cmd, 'summary': rows,
                                                        'runs': records}))
-    text = markdown(rows, header, per_reference(records), per_arm(records))
+    text = markdown(rows, header, per_reference(records), per_arm(records),
+                    smoothness(records))
     (out / 'sweep.md').write_text(text)
     print(text)
     print(f'[sweep] wrote {out / "sweep.md"} and {out / "sweep.json"}', file=sys.stderr)
