@@ -65,6 +65,19 @@ puma_sim:
     # actuator torque limits [N m], commands are saturated to +-limit and counted (default:
     # URDF effort; PUMAs: PUMA 560 peak torques, the thesis gives none), 1 or n values
     effort_limit: [97.6, 186.4, 89.4]
+    # actuator model (beyond the thesis; docs/arm_model.md section 3): the joint receives the
+    # saturated command through a first-order lag of actuator_bandwidth with the rate limit;
+    # off = the thesis, the command acts at once
+    actuator_model: false
+    # actuator_model: torque bandwidth f_b [Hz] per joint (lag T = 1/(2 pi f_b)); 0 = no lag,
+    # 1 or n values
+    actuator_bandwidth: [20.0, 20.0, 20.0]
+    # actuator_model: torque rate limit [N m/s] per joint; 0 = from the joint's limit:
+    # effort_limit / actuator_slew_time; 1 or n values
+    actuator_rate_limit: [0.0, 0.0, 0.0]
+    # actuator_model: time [s] from 0 to the effort limit at the rate limit, for joints whose
+    # actuator_rate_limit is 0; 0 = no rate limit there
+    actuator_slew_time: 0.05
     # 'lockstep' = publish state k, wait for the command u(k), step (deterministic);
     # 'realtime' = step on a wall-clock timer, zero-order hold
     mode: lockstep

@@ -58,7 +58,8 @@ def sim_config():
     values = {spec.name: spec.default for spec in specs}
     values.update(initial_position=[0.0] * 3, initial_velocity=[0.0] * 3,
                   viscous_friction=[0.0] * 3, coulomb_friction=[0.0] * 3,
-                  disturbance_torque=[0.0] * 3)
+                  disturbance_torque=[0.0] * 3, actuator_bandwidth=[20.0] * 3,
+                  actuator_rate_limit=[0.0] * 3)
     header = ['Defaults of the puma_sim node (the simulated PUMA arm), written by',
               'scripts/write_node_configs.py from puma_sim/config.py parameter_specs().',
               _run_line('puma_sim')]

@@ -123,6 +123,19 @@ def parameter_specs(arm_model='puma3', arm=None):
           '(default: URDF effort; PUMAs: PUMA 560 peak torques, the thesis gives none), '
           '1 or n values',
           low=1e-6, high=1e5),
+        S('actuator_model', 'bool', False,
+          'actuator model (beyond the thesis; docs/arm_model.md section 3): the joint '
+          'receives the saturated command through a first-order lag of actuator_bandwidth '
+          'with the rate limit; off = the thesis, the command acts at once'),
+        S('actuator_bandwidth', 'double_array', [20.0],
+          'actuator_model: torque bandwidth f_b [Hz] per joint (lag T = 1/(2 pi f_b)); '
+          '0 = no lag, 1 or n values', low=0.0, high=1e5),
+        S('actuator_rate_limit', 'double_array', [0.0],
+          'actuator_model: torque rate limit [N m/s] per joint; 0 = from the joint\'s '
+          'limit: effort_limit / actuator_slew_time; 1 or n values', low=0.0, high=1e9),
+        S('actuator_slew_time', 'double', 0.05,
+          'actuator_model: time [s] from 0 to the effort limit at the rate limit, for joints '
+          'whose actuator_rate_limit is 0; 0 = no rate limit there', low=0.0, high=100.0),
         S('mode', 'string', 'lockstep',
           "'lockstep' = publish state k, wait for the command u(k), step (deterministic); "
           "'realtime' = step on a wall-clock timer, zero-order hold", choices=MODES),
@@ -187,6 +200,10 @@ class SimulatorConfig:
     disturbance_start_time: float = None
     disturbance_end_time: float = None
     effort_limit: np.ndarray = None
+    actuator_model: bool = None
+    actuator_bandwidth: np.ndarray = None
+    actuator_rate_limit: np.ndarray = None
+    actuator_slew_time: float = None
     mode: str = None
     speed_factor: float = None
     command_timeout: float = None

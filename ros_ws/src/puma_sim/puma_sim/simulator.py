@@ -3,6 +3,11 @@
 Sample k covers ``[k Ts, (k+1) Ts)``.  :meth:`ArmSimulator.step` takes u(k):
 
 1. saturation: ``tau = clip(u, -effort_limit, effort_limit)`` (counted);
+   with ``actuator_model`` the joints receive ``tau`` through the actuator
+   (:mod:`puma_sim.actuator`: first-order lag and rate limit, integrated
+   exactly on each of the ``substeps`` intervals, whose mean torque the
+   integrator holds); ``applied_effort`` is then the mean torque the joints
+   received over the step, ``commanded_effort`` the saturated command;
 2. the events of sample k: payload on for ``k_pickup <= k < k_release``
    (``k = round(t / Ts)``; Appendix A: ``if kt >= time_payload``), the
    disturbance torque for ``start <= k Ts < end``;
@@ -24,6 +29,7 @@ import datetime
 
 import numpy as np
 
+from .actuator import Actuator, rate_limits
 from .arm_model import make_arm
 from .config import SimulatorConfig
 from .integrators import integrate
@@ -87,6 +93,11 @@ class ArmSimulator:
         self._q = np.array(c.initial_position, dtype=float)
         self._qd = np.array(c.initial_velocity, dtype=float)
         self._applied = np.zeros(self.n)
+        self._commanded = np.zeros(self.n)
+        self.actuator = (Actuator(c.actuator_bandwidth,
+                                  rate_limits(c.actuator_rate_limit, c.actuator_slew_time,
+                                              c.effort_limit))
+                         if c.actuator_model else None)
         self.k = 0
         self.saturation_count = 0
         self.saturation_per_joint = np.zeros(self.n, dtype=int)
@@ -128,8 +139,20 @@ class ArmSimulator:
 
     @property
     def applied_effort(self):
-        """Torque applied over the last step (after saturation), shape (n,) [N m]."""
+        """Torque applied over the last step (after saturation; with the actuator model
+        the mean torque the joints received), shape (n,) [N m]."""
         return self._applied.copy()
+
+    @property
+    def commanded_effort(self):
+        """The saturated command of the last step, shape (n,) [N m]; with the actuator
+        model off equal to :attr:`applied_effort`."""
+        return self._commanded.copy()
+
+    @property
+    def actuator_torque(self):
+        """The actuator's torque at sample k, shape (n,) [N m]; None without the model."""
+        return self.actuator.torque if self.actuator is not None else None
 
     @property
     def payload(self):
@@ -189,11 +212,26 @@ class ArmSimulator:
         tau_total = applied + self.disturbance(self.t)
         b, F = c.viscous_friction, c.coulomb_friction
 
-        def accel(q, qd):
-            return self.model.forward_dynamics(q, qd, tau_total - b * qd - F * np.sign(qd))
+        self._commanded = applied
+        if self.actuator is None:
+            def accel(q, qd):
+                return self.model.forward_dynamics(q, qd, tau_total - b * qd - F * np.sign(qd))
 
-        self._q, self._qd = integrate(accel, self._q, self._qd, self.Ts,
-                                      c.integrator, c.substeps)
+            self._q, self._qd = integrate(accel, self._q, self._qd, self.Ts,
+                                          c.integrator, c.substeps)
+        else:
+            tau_dist = tau_total - applied
+            h = self.Ts / c.substeps
+            received = np.zeros(self.n)
+            for _ in range(c.substeps):
+                _, mean = self.actuator.advance(applied, h)
+                received += mean / c.substeps
+
+                def accel(q, qd, tau=mean + tau_dist):
+                    return self.model.forward_dynamics(q, qd, tau - b * qd - F * np.sign(qd))
+
+                self._q, self._qd = integrate(accel, self._q, self._qd, h, c.integrator, 1)
+            applied = received
         self._applied = applied
         self._advance()
 
@@ -201,6 +239,9 @@ class ArmSimulator:
         """Advance one sample with the joint brakes engaged: qd = 0, q held, no torque."""
         self._qd = np.zeros(self.n)
         self._applied = np.zeros(self.n)
+        self._commanded = np.zeros(self.n)
+        if self.actuator is not None:
+            self.actuator.reset()          # amplifiers off: no torque
         self._advance()
 
     def _advance(self):
