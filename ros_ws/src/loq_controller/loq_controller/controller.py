@@ -25,6 +25,8 @@ from .baselines import ComputedTorqueController, PDController
 from .control_law import loq_control, loq_target
 from .parameters import CONFIG_PARAMETERS
 from .position_estimate import PositionIntegrator
+from .smooth_law import (IdentifierObserver, approach_target, increment_weight,
+                         loq_control_smooth)
 from .startup import LOQ, Supervisor
 
 _RUNTIME = ('Q', 'R', 'rho')
@@ -74,6 +76,18 @@ class ControllerConfig:
         identifier's prediction yhat(k) corrected by K times the measured
         innovation (a fixed-gain observer), in place of the noisy measured
         ydot(k); 1 = the measured velocity (thesis).
+    velocity_approach : list of float
+        beta_j in (0, 1]: the law asks the model for the fraction beta of the
+        one-step velocity correction, from the torque that holds the present
+        velocity (:mod:`.smooth_law`); 1 = dead-beat (thesis).
+    increment_weight : list of float
+        s_j >= 0: the cost gets ``||U - U(k-1)||_S^2``, ``S = diag(s_j (B Q
+        B^T)_jj)`` (:mod:`.smooth_law`); 0 = off (thesis).
+    velocity_observer_gain : float
+        K in (0, 1] of the observer on the identifier's one-step prediction
+        whose estimate replaces ydot(k) and E_o(k) in the law
+        (:class:`.smooth_law.IdentifierObserver`); 1 = measured (thesis);
+        default 0.5 (issue 17: docs/results/chatter.md).
     pd_kp, pd_kd, pd_ki : list of float
         Safe law / PD baseline gains [N m/rad], [N m s/rad], [N m/(rad s)].
     pd_integral_limit : float
@@ -137,6 +151,9 @@ class ControllerConfig:
     position_source: str = 'integrated'
     effort_weight: str = 'absolute'
     velocity_blend: float = 1.0
+    velocity_approach: list = dataclasses.field(default_factory=lambda: [1.0])
+    increment_weight: list = dataclasses.field(default_factory=lambda: [0.0])
+    velocity_observer_gain: float = 0.5
     pd_kp: list = dataclasses.field(default_factory=lambda: [3000.0, 6000.0, 300.0])
     pd_kd: list = dataclasses.field(default_factory=lambda: [100.0, 200.0, 3.0])
     pd_ki: list = dataclasses.field(default_factory=lambda: [0.0])
@@ -228,6 +245,7 @@ PRESETS = {
         'torque_rate_limit': 0.0, 'b_min_singular_ratio': 0.0, 'weight_filter_time': 0.0,
         'dither_amplitude': 0.0, 'reference_prediction': 'euler',
         'position_observation': 'ginv', 'effort_weight': 'absolute', 'velocity_blend': 1.0,
+        'velocity_approach': 1.0, 'increment_weight': 0.0, 'velocity_observer_gain': 1.0,
     },
 }
 
@@ -271,6 +289,9 @@ class LoqController:
         self.set_weights(Q=cfg.Q, R=cfg.R, rho=cfg.rho)
         self._u_prev = np.zeros(cfg.n_joints)
         self._weights_filtered = None
+        self.observer = (IdentifierObserver(cfg.velocity_observer_gain, self.activation)
+                         if cfg.velocity_observer_gain < 1.0 else None)
+        self._to_identifier_units = None
         self._k_expected = 0
         self.nonfinite_count = 0
         self.missing_snapshot_count = 0
@@ -379,6 +400,8 @@ class LoqController:
         n = cfg.n_joints
         if snapshot is None:
             self.missing_snapshot_count += 1
+            if self.observer is not None:
+                self.observer.reset()
             return np.full(n, np.nan), np.full(n, np.inf)
         A = np.asarray(snapshot['A'], dtype=float)
         B = np.asarray(snapshot['B'], dtype=float)
@@ -411,6 +434,15 @@ class LoqController:
             ydot, E_m = (ydot - o_y) / s_y, E_o / s_y
             qd_d_next = (qd_d_next - o_y) / s_y
             Y_next, q_d_next = Y_next / s_y, q_d_next / s_y
+        if self.observer is not None:
+            # xhat(k) on the identifier's own one-step model replaces ydot(k), E_o(k)
+            ydot, E_m = self.observer.estimate(
+                ydot, np.asarray(snapshot['A'], dtype=float),
+                np.asarray(snapshot['B'], dtype=float),
+                np.asarray(snapshot['C'], dtype=float), E_m)
+            self._to_identifier_units = (
+                (lambda u: u) if scales is None else
+                (lambda u, s=scales: (u - s.u_offset) / s.u_scale))
         # v_d(k+1) = ginv(ydot_d(k+1))
         v_d_next = act.ginv(qd_d_next)
         if cfg.position_observation == 'ginv':
@@ -419,6 +451,10 @@ class LoqController:
         else:
             p_next, p_d_next = Y_next, q_d_next
         r = loq_target(A, C, E_m, ydot, v_d_next, p_next, p_d_next, self.rho)
+        if any(b < 1.0 for b in cfg.velocity_approach):
+            # r_beta = beta r + (1 - beta) h;  h holds v(k) = ginv(ydot(k))
+            h = loq_target(A, C, E_m, ydot, act.ginv(ydot), p_next, p_next, self.rho)
+            r = approach_target(r, h, np.asarray(cfg.velocity_approach))
         if scales is not None:
             # B^T u_s = (B / s_u)^T u - B^T (o_u / s_u): solve for u in the user's units
             r = r + B.T @ (scales.u_offset / scales.u_scale)
@@ -428,7 +464,12 @@ class LoqController:
             # R_eff = diag(R_j (B Q B^T)_jj)
             R = np.diag(np.asarray(cfg.R) * np.diag(B @ self.Q @ B.T))
         with np.errstate(all='ignore'):
-            u_loq = loq_control(B, self.Q, R, r)
+            if any(cfg.increment_weight):
+                # min J + ||U - U(k-1)||_S^2,  S = diag(s_j (B Q B^T)_jj)
+                S = increment_weight(cfg.increment_weight, B, self.Q)
+                u_loq = loq_control_smooth(B, self.Q, R, S, r, self._u_prev)
+            else:
+                u_loq = loq_control(B, self.Q, R, r)
         return u_loq, E_o
 
     def _finish(self, u, rate_limit):
@@ -445,6 +486,8 @@ class LoqController:
             lim = np.asarray(cfg.torque_limit)
             u = np.clip(u, -lim, lim)
         self._u_prev = u.copy()
+        if self.observer is not None and self._to_identifier_units is not None:
+            self.observer.applied(self._to_identifier_units(u))
         return u
 
     @property

@@ -55,6 +55,14 @@ CONFIG_PARAMETERS = (
           'scaled by (B Q B^T)_jj of the current snapshot', choices=('absolute', 'relative')),
     _spec('velocity_blend', 'double', 'K: the law uses ydot(k) - (1 - K) E_o(k); 1 = the '
           'measured velocity (thesis)', low=0, high=1, low_open=True),
+    _spec('velocity_approach', 'double_array', 'beta_j: the law asks for the fraction beta '
+          'of the one-step velocity correction (smooth_law.py); 1 = dead-beat (thesis)',
+          low=0, high=1, low_open=True),
+    _spec('increment_weight', 'double_array', 's_j: adds ||U - U(k-1)||^2 weighted by '
+          's_j (B Q B^T)_jj to the cost (smooth_law.py); 0 = off (thesis)', **NON_NEGATIVE),
+    _spec('velocity_observer_gain', 'double', 'K of the observer on the identifier\'s '
+          'one-step prediction that replaces ydot(k) and E_o(k) in the law (smooth_law.py); '
+          '1 = the measured velocity (thesis)', low=0, high=1, low_open=True),
     _spec('pd_kp', 'double_array', 'safe law / PD proportional gains [N m/rad]', **NON_NEGATIVE),
     _spec('pd_kd', 'double_array', 'safe law / PD derivative gains [N m s/rad]', **NON_NEGATIVE),
     _spec('pd_ki', 'double_array', 'safe law / PD integral gains [N m/(rad s)]', **NON_NEGATIVE),

@@ -14,11 +14,14 @@ entry here.
 * :data:`CONTROLLERS`: the comparison of the README (LOQ default, the thesis's
   pure law, PD, computed torque);
 * :data:`ABLATIONS`: the pure law plus one measure, the default minus one
-  measure, the thesis's identifier reading, joint encoders.
+  measure, the thesis's identifier reading, joint encoders;
+* :data:`CHATTER`: issue 17's comparison: the controllers with the
+  simulator's actuator model on (:data:`ACTUATOR`, 20 Hz, rate limit from the
+  joint limits) and the smooth-law options one at a time.
 """
 
-__all__ = ['ABLATIONS', 'ALL_CONTROLLERS', 'CONDITIONS', 'CONTROLLERS', 'ENCODERS',
-           'REFERENCES']
+__all__ = ['ABLATIONS', 'ACTUATOR', 'ALL_CONTROLLERS', 'CHATTER', 'CONDITIONS', 'CONTROLLERS',
+           'ENCODERS', 'REFERENCES']
 
 REFERENCES = ('thesis_7_4_1', 'thesis_7_4_2', 'ref_min_jerk', 'ref_smoothed_steps', 'ref_mixed')
 CONDITIONS = {'7.4.1': 'thesis_7_4_1', '7.4.2': 'thesis_7_4_2'}
@@ -64,5 +67,29 @@ ABLATIONS = {
     'pd+encoders': {'preset': 'default', 'mode': 'pd', 'position_source': 'measured',
                     '_sim': ENCODERS},
 }
+#: the simulator's actuator model of issue 17: 20 Hz torque bandwidth, rate limit from the
+#: joint limits (effort_limit / 0.05 s)
+ACTUATOR = {'actuator_model': True, 'actuator_bandwidth': [20.0], 'actuator_rate_limit': [0.0],
+            'actuator_slew_time': 0.05}
+#: PD / safe-law gains with joint 3 halved: the default ones (kd 3 on 0.046 kg m^2) diverge
+#: behind a 20 Hz actuator
+PD_SOFT_J3 = {'pd_kp': [3000.0, 6000.0, 150.0], 'pd_kd': [100.0, 200.0, 1.5]}
+#: issue 17: smooth-law options and the actuator model
+CHATTER = {
+    'loq_previous': {'preset': 'default', 'velocity_observer_gain': 1.0},
+    'default+approach0.7': {'preset': 'default', 'velocity_approach': 0.7},
+    # the PUMA-tuned variant: joints 1-2 at 0.7 of the one-step correction, joint 3 dead-beat
+    'loq_smooth': {'preset': 'default', 'velocity_approach': [0.7, 0.7, 1.0]},
+    'default+increment1': {'preset': 'default', 'increment_weight': 1.0},
+    'default+rate_limit1000': {'preset': 'default', 'torque_rate_limit': 1000.0},
+    'loq_default+actuator': {'preset': 'default', '_sim': ACTUATOR},
+    'loq_default+actuator+pd_soft3': dict(PD_SOFT_J3, preset='default', _sim=ACTUATOR),
+    'loq_previous+actuator+pd_soft3': dict(PD_SOFT_J3, preset='default',
+                                           velocity_observer_gain=1.0, _sim=ACTUATOR),
+    'pd+actuator': {'preset': 'default', 'mode': 'pd', '_sim': ACTUATOR},
+    'pd_soft3+actuator': dict(PD_SOFT_J3, preset='default', mode='pd', _sim=ACTUATOR),
+    'computed_torque+actuator': {'preset': 'default', 'mode': 'computed_torque',
+                                 '_sim': ACTUATOR},
+}
 #: every controller a sweep can run, by name
-ALL_CONTROLLERS = dict(CONTROLLERS, **ABLATIONS)
+ALL_CONTROLLERS = dict(CONTROLLERS, **ABLATIONS, **CHATTER)
