@@ -118,7 +118,9 @@ class IdentifierObserver:
         if not np.all(np.isfinite(xhat)):
             xhat, innovation = ydot.copy(), np.asarray(E_o, dtype=float)
         self._xhat = xhat
-        self._model = [A, B, C, np.asarray(E_o, dtype=float), None]
+        # copies: the weights of k must still be those of k at the next sample
+        self._model = [np.array(A, dtype=float), np.array(B, dtype=float),
+                       np.array(C, dtype=float), np.array(E_o, dtype=float), None]
         return xhat, innovation
 
     def applied(self, u):
