@@ -71,9 +71,9 @@ ABLATIONS = {
 #: joint limits (effort_limit / 0.05 s)
 ACTUATOR = {'actuator_model': True, 'actuator_bandwidth': [20.0], 'actuator_rate_limit': [0.0],
             'actuator_slew_time': 0.05}
-#: PD / safe-law gains with joint 3 halved: the default ones (kd 3 on 0.046 kg m^2) diverge
-#: behind a 20 Hz actuator
-PD_SOFT_J3 = {'pd_kp': [3000.0, 6000.0, 150.0], 'pd_kd': [100.0, 200.0, 1.5]}
+#: PD / safe-law gains softer on joint 3 (kp 300 -> 100, kd 3 -> 1.5): the default ones (kd 3
+#: on 0.046 kg m^2) diverge behind a 20 Hz actuator
+PD_SOFT_J3 = {'pd_kp': [3000.0, 6000.0, 100.0], 'pd_kd': [100.0, 200.0, 1.5]}
 #: issue 17: smooth-law options and the actuator model
 CHATTER = {
     'loq_previous': {'preset': 'default', 'velocity_observer_gain': 1.0},
