@@ -133,7 +133,13 @@ def test_sweep_quick_writes_markdown_and_json(tmp_path):
     data = json.loads((tmp_path / 'sweep.json').read_text())
     assert len(data['runs']) == 2 * len(CONTROLLERS)
     assert not any(r['error'] for r in data['runs'])
-    assert '| 7.4.2 | loq_default |' in (tmp_path / 'sweep.md').read_text()
+    text = (tmp_path / 'sweep.md').read_text()
+    assert '| 7.4.2 | loq_default |' in text
+    # the smoothness table (issue 17): the PD row's per-joint dU medians are its runs' values
+    assert '## Torque smoothness' in text
+    pd_run, = (r for r in data['runs'] if r['controller'] == 'pd' and r['condition'] == '7.4.2')
+    du = ' / '.join(format(pd_run['metrics'][f'du_rms_j{j}'], '.3g') for j in (1, 2, 3))
+    assert any(line.startswith('| 7.4.2 | pd | 1 |') and du in line for line in text.splitlines())
 
 
 def test_payload_effect_counterfactual():
