@@ -23,9 +23,11 @@ from sernn_ident.scaling import snapshot_scales
 
 from .baselines import ComputedTorqueController, PDController
 from .control_law import loq_control, loq_target
+from .derived_gains import (TrustedInertia, dither_sigma, effective_inertia, input_gain,
+                            safe_gains, startup_torque_bound)
 from .parameters import CONFIG_PARAMETERS
 from .position_estimate import PositionIntegrator
-from .startup import LOQ, Supervisor
+from .startup import LOQ, STARTUP, Supervisor
 
 _RUNTIME = ('Q', 'R', 'rho')
 
@@ -75,7 +77,21 @@ class ControllerConfig:
         innovation (a fixed-gain observer), in place of the noisy measured
         ydot(k); 1 = the measured velocity (thesis).
     pd_kp, pd_kd, pd_ki : list of float
-        Safe law / PD baseline gains [N m/rad], [N m s/rad], [N m/(rad s)].
+        PD baseline gains (mode ``pd``, and the safe law with ``safe_law:
+        fixed``) [N m/rad], [N m s/rad], [N m/(rad s)]; the defaults are
+        tuned for the PUMA 3.
+    safe_law : str
+        ``identified``: the start-up / fallback PD's gains from the
+        identified model, ``kd = safe_velocity_gain m / Ts``, ``kp =
+        safe_position_gain kd / Ts`` (:mod:`.derived_gains`; ``pd_ki`` kept);
+        ``fixed``: ``pd_kp``, ``pd_kd``.
+    safe_velocity_gain, safe_position_gain : list of float
+        kappa_d, kappa_p of the identified safe law: fractions of a velocity
+        error removed, and of a position error turned into a velocity
+        correction, per sample.
+    inertia_growth : float
+        Largest factor per sample by which the trusted identified inertia
+        may grow.
     pd_integral_limit : float
         Bound on the PID integral torque [N m].
     ct_kp, ct_kd : list of float
@@ -113,7 +129,18 @@ class ControllerConfig:
         Floor the singular values of B at this fraction of the largest
         before the law uses it (projection away from singular); 0 = off.
     dither_amplitude : list of float
-        Standard deviation of a Gaussian PE dither added to the torque [N m].
+        Fixed part of the standard deviation of a Gaussian PE dither added
+        to the torque [N m].
+    dither_velocity : list of float
+        Identified part of it: the velocity change per sample [rad/s] the
+        dither causes through the identified model (``m / Ts`` times it),
+        at most ``dither_torque_fraction`` of the torque limit.
+    dither_torque_fraction : float
+        Bound of the identified dither as a fraction of ``torque_limit``.
+    startup_torque_floor : float
+        Start-up torque bound at t = 0 as a fraction of ``torque_limit``.
+    startup_torque_ramp_time : float
+        Time [s] over which that bound rises geometrically to 1; 0 = off.
     dither_time : float
         Dither only during the first dither_time seconds; 0 = always.
     dither_seed : int
@@ -143,6 +170,10 @@ class ControllerConfig:
     pd_integral_limit: float = 50.0
     ct_kp: list = dataclasses.field(default_factory=lambda: [400.0])
     ct_kd: list = dataclasses.field(default_factory=lambda: [40.0])
+    safe_law: str = 'fixed'
+    safe_velocity_gain: list = dataclasses.field(default_factory=lambda: [0.3])
+    safe_position_gain: list = dataclasses.field(default_factory=lambda: [0.3])
+    inertia_growth: float = 1.05
     startup: bool = True
     startup_min_time: float = 0.3
     startup_error_threshold: float = 0.3
@@ -158,6 +189,11 @@ class ControllerConfig:
     weight_filter_time: float = 0.0
     b_min_singular_ratio: float = 0.01
     dither_amplitude: list = dataclasses.field(default_factory=lambda: [2.0, 4.0, 0.2])
+    dither_velocity: list = dataclasses.field(default_factory=lambda: [0.0])
+    dither_torque_fraction: float = 0.02
+    startup_probe_fraction: float = 0.0
+    startup_torque_floor: float = 1e-6
+    startup_torque_ramp_time: float = 0.2
     dither_time: float = 0.0
     dither_seed: int = 0
 
@@ -267,6 +303,8 @@ class LoqController:
         self.ct = (ComputedTorqueController(model, cfg.ct_kp, cfg.ct_kd)
                    if model is not None else None)
         self.supervisor = Supervisor(cfg)
+        self.trusted_inertia = TrustedInertia(cfg.n_joints, cfg.inertia_growth)
+        self.inertia = None
         self._rng = np.random.default_rng(cfg.dither_seed)
         self.set_weights(Q=cfg.Q, R=cfg.R, rho=cfg.rho)
         self._u_prev = np.zeros(cfg.n_joints)
@@ -340,6 +378,8 @@ class LoqController:
         if cfg.reference_prediction == 'euler':
             # Y_d(k+1) = Y_d(k) + ydot_d(k) Ts   (thesis, under eq. 7.1)
             q_d_next = q_d + qd_d * cfg.Ts
+        if cfg.mode == 'loq':
+            self._identify_inertia(ydot, snapshot)
         u_safe = self.pd.compute(q_d, qd_d, Y, ydot)
         info = {'k': k, 'q_d': q_d, 'qd_d': qd_d, 'Y': Y.copy(), 'u_safe': u_safe}
 
@@ -363,15 +403,51 @@ class LoqController:
             else:
                 # blended hand-over: u = (1 - alpha) u_safe + alpha U*
                 u = (1.0 - alpha) * u_safe + alpha * u_loq
-            if cfg.dither_amplitude and any(cfg.dither_amplitude) and \
-                    (cfg.dither_time == 0.0 or t < cfg.dither_time):
+            sigma = self._dither_sigma()
+            if np.any(sigma > 0.0) and (cfg.dither_time == 0.0 or t < cfg.dither_time):
                 # persistently exciting dither, N(0, sigma_d^2) per joint
-                u = u + self._rng.standard_normal(cfg.n_joints) * np.asarray(
-                    cfg.dither_amplitude)
+                u = u + self._rng.standard_normal(cfg.n_joints) * sigma
+            if cfg.startup and self.supervisor.phase == STARTUP and \
+                    cfg.startup_probe_fraction > 0.0:
+                # start-up probe: N(0, (beta(t) f torque_limit)^2), beta from floor to 1
+                probe = cfg.startup_probe_fraction * startup_torque_bound(
+                    t, cfg.torque_limit, cfg.startup_torque_floor, cfg.startup_torque_ramp_time)
+                u = u + self._rng.standard_normal(cfg.n_joints) * probe
         u = self._finish(u, rate_limit=cfg.mode == 'loq' and info.get('alpha', 0.0) > 0.0)
         info['u'] = u
         self.last = info
         return u
+
+    def _identify_inertia(self, ydot, snapshot):
+        """Trusted effective inertia from the snapshot's B; the identified safe law's gains."""
+        cfg = self.cfg
+        if snapshot is not None:
+            G = input_gain(snapshot['B'], self.activation, ydot, snapshot_scales(snapshot))
+            monitor = self.supervisor.monitor
+            trusted = self.supervisor.phase == STARTUP or \
+                monitor.rms <= cfg.startup_error_threshold
+            m = self.trusted_inertia.update(effective_inertia(G, cfg.Ts), trusted=trusted)
+            if m is not None:
+                self.inertia = m
+        in_startup = self.supervisor.phase == STARTUP
+        if cfg.safe_law == 'fixed' or (cfg.safe_law == 'identified_after_startup' and in_startup):
+            self.pd.kp = np.asarray(cfg.pd_kp, dtype=float)
+            self.pd.kd = np.asarray(cfg.pd_kd, dtype=float)
+        else:
+            m = self.inertia if self.inertia is not None else np.zeros(cfg.n_joints)
+            self.pd.kp, self.pd.kd = safe_gains(m, cfg.Ts, cfg.safe_velocity_gain,
+                                                cfg.safe_position_gain)
+
+    def _dither_sigma(self):
+        """Dither standard deviation per joint: fixed part + identified part [N m]."""
+        cfg = self.cfg
+        sigma = np.asarray(cfg.dither_amplitude, dtype=float)
+        after_startup = cfg.safe_law != 'identified_after_startup' or \
+            self.supervisor.phase != STARTUP
+        if self.inertia is not None and any(cfg.dither_velocity) and after_startup:
+            sigma = sigma + dither_sigma(self.inertia, cfg.Ts, cfg.dither_velocity,
+                                         cfg.torque_limit, cfg.dither_torque_fraction)
+        return sigma
 
     def _loq(self, ydot, snapshot, qd_d_next, Y_next, q_d_next):
         """U*(k) of eq. 7.4 (corrected); NaN vector if no snapshot."""

@@ -55,9 +55,23 @@ CONFIG_PARAMETERS = (
           'scaled by (B Q B^T)_jj of the current snapshot', choices=('absolute', 'relative')),
     _spec('velocity_blend', 'double', 'K: the law uses ydot(k) - (1 - K) E_o(k); 1 = the '
           'measured velocity (thesis)', low=0, high=1, low_open=True),
-    _spec('pd_kp', 'double_array', 'safe law / PD proportional gains [N m/rad]', **NON_NEGATIVE),
-    _spec('pd_kd', 'double_array', 'safe law / PD derivative gains [N m s/rad]', **NON_NEGATIVE),
+    _spec('pd_kp', 'double_array', 'PD proportional gains [N m/rad] (mode pd; the safe law '
+          'with safe_law fixed); tuned per arm', **NON_NEGATIVE),
+    _spec('pd_kd', 'double_array', 'PD derivative gains [N m s/rad] (mode pd; the safe law '
+          'with safe_law fixed); tuned per arm', **NON_NEGATIVE),
     _spec('pd_ki', 'double_array', 'safe law / PD integral gains [N m/(rad s)]', **NON_NEGATIVE),
+    _spec('safe_law', 'string', 'identified: start-up / fallback PD gains from the identified '
+          'model (kd = safe_velocity_gain m / Ts, kp = safe_position_gain kd / Ts, m = Ts / '
+          '|G_jj|); identified_after_startup: pd_kp, pd_kd in the start-up phase, identified '
+          'after it; fixed: pd_kp, pd_kd', choices=('identified', 'identified_after_startup',
+                                                     'fixed')),
+    _spec('safe_velocity_gain', 'double_array', 'kappa_d of the identified safe law: fraction '
+          'of a velocity error removed per sample (stable below 2)', low=0, high=2,
+          high_open=True),
+    _spec('safe_position_gain', 'double_array', 'kappa_p of the identified safe law: fraction '
+          'of a position error turned into a velocity correction per sample', low=0, high=1),
+    _spec('inertia_growth', 'double', 'largest factor per sample by which the trusted '
+          'identified inertia may grow', low=1, low_open=True),
     _spec('pd_integral_limit', 'double', 'bound on the PID integral torque [N m]',
           **NON_NEGATIVE),
     _spec('ct_kp', 'double_array', 'computed-torque outer loop stiffness [1/s^2]',
@@ -86,8 +100,19 @@ CONFIG_PARAMETERS = (
           'A, B, C; 0 = off (thesis: the latest weights)', **NON_NEGATIVE),
     _spec('b_min_singular_ratio', 'double', 'floor of the singular values of B, as a fraction '
           'of the largest; 0 = off', low=0, high=1, high_open=True),
-    _spec('dither_amplitude', 'double_array', 'standard deviation of a Gaussian PE dither '
-          'added to the torque [N m]', **NON_NEGATIVE),
+    _spec('dither_amplitude', 'double_array', 'fixed part of the standard deviation of a '
+          'Gaussian PE dither added to the torque [N m]', **NON_NEGATIVE),
+    _spec('dither_velocity', 'double_array', 'identified part of it: the velocity change per '
+          'sample [rad/s] it causes through the identified model (m / Ts times it)',
+          **NON_NEGATIVE),
+    _spec('dither_torque_fraction', 'double', 'bound of the identified dither as a fraction '
+          'of torque_limit', low=0, high=1),
+    _spec('startup_probe_fraction', 'double', 'start-up probe: N(0, sigma^2) with sigma this '
+          'fraction of the start-up torque bound; 0 = off', low=0, high=1),
+    _spec('startup_torque_floor', 'double', 'start-up probe bound at t = 0 as a fraction of '
+          'torque_limit', low=0, high=1, low_open=True),
+    _spec('startup_torque_ramp_time', 'double', 'time [s] over which that bound rises '
+          'geometrically to torque_limit; 0 = off', **NON_NEGATIVE),
     _spec('dither_time', 'double', 'dither only during the first dither_time seconds; '
           '0 = always', **NON_NEGATIVE),
     _spec('dither_seed', 'int', 'seed of the dither generator', low=-2**63, high=2**63 - 1),

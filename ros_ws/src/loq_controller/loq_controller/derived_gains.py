@@ -1,0 +1,186 @@
+"""Safe-law gains, dither and start-up torque bound from the limits and the identified model.
+
+Nothing here is tuned per robot: the numbers a user gives are dimensionless
+(fractions per sample) or angles and angular rates, and the robot enters
+through its torque limits and the identifier's own current model (eq. 7.2).
+
+Identified input gain.  The identifier predicts (eq. 7.3, in its scaled
+signals ``ydot_s = (ydot - o_y) / s_y``, ``u_s = (u - o_u) / s_u``)
+``ydot_s(k+1) = g(A^T ydot_s(k) + B^T u_s(k) + C^T E_o(k))``, so the change of
+the next velocity per unit torque is::
+
+    G = d ydot(k+1) / d U(k) = diag(s_y g'(v)) B^T diag(1 / s_u)       (P x M)
+
+with ``g'(v) = a (b^2 - ydot_s^2) / (2 b)`` the slope of
+``g(v) = b tanh(a v / 2)`` at the current velocity.  For a rigid arm
+``G ~= Ts D(q)^-1`` (D the inertia matrix), so ``m_j = Ts / |G_jj|`` is the
+effective inertia of joint j seen with the other joints free
+(``1 / (D^-1)_jj``).
+
+Trusted inertia.  ``m_j`` of an untrained model is meaningless; the value
+the laws use, :class:`TrustedInertia`, may drop at once but grow at most by
+the factor ``inertia_growth`` per sample (an overestimated inertia gives too
+high gains: the dangerous side in discrete time), and is frozen while the
+identifier's running prediction error is above the start-up threshold
+outside the start-up phase (a fallback keeps the last trusted model).
+
+Safe law (start-up and fallback): a decoupled PD per joint::
+
+    kd_j = kappa_d,j m_j / Ts,     kp_j = kappa_p,j kd_j / Ts
+
+``kappa_d`` is the fraction of a velocity error the law removes in one sample
+(dead-beat = 1, discrete-time stable below 2), ``kappa_p`` the fraction of a
+position error turned into a velocity correction per sample.
+
+Dither: standard deviation ``sigma_j = dither_velocity_j m_j / Ts`` [N m],
+i.e. a velocity change of ``dither_velocity_j`` [rad/s] per sample whatever
+the joint's inertia, at most ``dither_torque_fraction`` of the torque limit.
+
+Start-up torque bound: while the identifier has seen nothing, no torque size
+is known to be safe (joint inertias of one arm span five decades), so the
+command of the start-up phase is bounded by ``beta(t) * torque_limit`` with
+``beta`` rising geometrically from ``startup_torque_floor`` to 1 over
+``startup_torque_ramp_time``: every joint is excited, from a torque far below
+any limit, while the identifier converges.
+"""
+
+import numpy as np
+
+
+def input_gain(B, activation, ydot, scales=None):
+    """``G = d ydot(k+1) / d U(k)`` of the identified model (P x M), in the user's units.
+
+    Parameters
+    ----------
+    B : numpy.ndarray, shape (M, P)
+        Input weights of the identifier (column j: output j).
+    activation : sernn_ident.activation.Activation
+        The identifier's g (uses ``a``, ``b``).
+    ydot : numpy.ndarray, shape (P,)
+        Current measured velocity [rad/s] (where the slope of g is taken).
+    scales : sernn_ident.scaling.SignalScaling, optional
+        The snapshot's signal map; None: identity.
+
+    Returns
+    -------
+    numpy.ndarray, shape (P, M)
+    """
+    B = np.asarray(B, dtype=float)
+    y = np.asarray(ydot, dtype=float).reshape(-1)
+    s_y, s_u = np.ones(B.shape[1]), np.ones(B.shape[0])
+    if scales is not None:
+        s_y, s_u = np.asarray(scales.y_scale, float), np.asarray(scales.u_scale, float)
+        y = (y - np.asarray(scales.y_offset, float)) / s_y
+    a, b = float(activation.a), float(activation.b)
+    # g'(v) = a (b^2 - y^2) / (2 b), kept >= 1 % of its value at 0
+    slope = np.maximum(a * (b * b - y * y) / (2.0 * b), 0.01 * a * b / 2.0)
+    # G = diag(s_y g'(v)) B^T diag(1 / s_u)
+    return (s_y * slope)[:, None] * B.T / s_u[None, :]
+
+
+def effective_inertia(G, Ts):
+    """``m_j = Ts / |G_jj|`` [kg m^2] (inf where G_jj = 0 or not finite).
+
+    Parameters
+    ----------
+    G : numpy.ndarray, shape (P, P)
+    Ts : float
+
+    Returns
+    -------
+    numpy.ndarray, shape (P,)
+    """
+    g = np.abs(np.diag(np.asarray(G, dtype=float)))
+    with np.errstate(divide='ignore', invalid='ignore'):
+        m = Ts / g
+    return np.where(np.isfinite(m), m, np.inf)
+
+
+class TrustedInertia:
+    """The effective inertia the safe law and the dither use, guarded against an untrained model.
+
+    ``m_f(k) = min(m(k), growth * m_f(k-1))`` while trusted (start-up, or the
+    running prediction error at most the start-up threshold); unchanged
+    otherwise.  ``m_f(0) = m(0)`` clipped to finite.
+
+    Parameters
+    ----------
+    n : int
+    growth : float
+        Largest factor by which m_f may grow in one sample (> 1).
+    """
+
+    def __init__(self, n, growth):
+        self.growth = float(growth)
+        self.value = None
+        self.n = int(n)
+
+    def update(self, m, trusted=True):
+        """Feed the model's ``m(k)`` (shape (n,)); return the trusted m_f(k)."""
+        m = np.asarray(m, dtype=float).reshape(-1)
+        if self.value is None:
+            if not np.all(np.isfinite(m)):
+                return None
+            self.value = m.copy()
+        elif trusted:
+            # m_f(k) = min(m(k), growth m_f(k-1))
+            self.value = np.minimum(np.where(np.isfinite(m), m, np.inf),
+                                    self.growth * self.value)
+        return self.value.copy()
+
+
+def safe_gains(m, Ts, kappa_d, kappa_p):
+    """The safe law's PD gains from the inertia: ``kd = kappa_d m / Ts``, ``kp = kappa_p kd / Ts``.
+
+    Parameters
+    ----------
+    m : numpy.ndarray, shape (P,)
+        Effective inertia per joint [kg m^2].
+    Ts : float
+    kappa_d, kappa_p : array_like, shape (P,) or scalar
+        Dimensionless per-sample fractions.
+
+    Returns
+    -------
+    kp, kd : numpy.ndarray, shape (P,)
+        [N m/rad], [N m s/rad].
+    """
+    kd = np.asarray(kappa_d, dtype=float) * np.asarray(m, dtype=float) / Ts
+    kp = np.asarray(kappa_p, dtype=float) * kd / Ts
+    return kp, kd
+
+
+def dither_sigma(m, Ts, dither_velocity, torque_limit, torque_fraction):
+    """Dither standard deviation ``min(dither_velocity m / Ts, torque_fraction torque_limit)``.
+
+    Returns
+    -------
+    numpy.ndarray, shape (P,)
+        [N m].
+    """
+    sigma = np.asarray(dither_velocity, dtype=float) * np.asarray(m, dtype=float) / Ts
+    return np.minimum(sigma, float(torque_fraction) * np.asarray(torque_limit, dtype=float))
+
+
+def startup_torque_bound(t, torque_limit, floor, ramp_time):
+    """``beta(t) torque_limit``, ``beta = floor^(1 - t / ramp_time)`` (1 from ``ramp_time`` on).
+
+    Parameters
+    ----------
+    t : float
+        Time since the start [s].
+    torque_limit : array_like, shape (P,)
+    floor : float
+        beta(0), in (0, 1].
+    ramp_time : float
+        [s]; 0: no bound.
+
+    Returns
+    -------
+    numpy.ndarray, shape (P,)
+    """
+    limit = np.asarray(torque_limit, dtype=float)
+    if ramp_time <= 0.0 or t >= ramp_time:
+        return limit
+    # beta = floor^(1 - t / T): log-linear from floor to 1
+    return limit * float(floor) ** (1.0 - t / ramp_time)
