@@ -50,9 +50,11 @@ loq_controller:
     # integrated: Y(k) from the measured velocity (eq. 2.48, the thesis); measured: the
     # encoder reading (beyond the thesis)
     position_source: integrated
-    # safe law / PD proportional gains [N m/rad]
+    # PD proportional gains [N m/rad] (mode pd; the safe law with safe_law fixed); tuned per
+    # arm
     pd_kp: [3000.0, 6000.0, 300.0]
-    # safe law / PD derivative gains [N m s/rad]
+    # PD derivative gains [N m s/rad] (mode pd; the safe law with safe_law fixed); tuned per
+    # arm
     pd_kd: [100.0, 200.0, 3.0]
     # safe law / PD integral gains [N m/(rad s)]
     pd_ki: [0.0, 0.0, 0.0]

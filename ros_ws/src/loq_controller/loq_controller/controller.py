@@ -24,7 +24,7 @@ from sernn_ident.scaling import snapshot_scales
 from .baselines import ComputedTorqueController, PDController
 from .control_law import loq_control, loq_target
 from .derived_gains import (TrustedInertia, dither_sigma, effective_inertia, input_gain,
-                            safe_gains, startup_torque_bound)
+                            safe_gains)
 from .parameters import CONFIG_PARAMETERS
 from .position_estimate import PositionIntegrator
 from .startup import LOQ, STARTUP, Supervisor
@@ -81,10 +81,12 @@ class ControllerConfig:
         fixed``) [N m/rad], [N m s/rad], [N m/(rad s)]; the defaults are
         tuned for the PUMA 3.
     safe_law : str
-        ``identified``: the start-up / fallback PD's gains from the
-        identified model, ``kd = safe_velocity_gain m / Ts``, ``kp =
-        safe_position_gain kd / Ts`` (:mod:`.derived_gains`; ``pd_ki`` kept);
-        ``fixed``: ``pd_kp``, ``pd_kd``.
+        ``fixed``: the safe law is the PD ``pd_kp``, ``pd_kd``;
+        ``identified``: that PD in the start-up phase, after it (the
+        supervisor's fallbacks) gains from the identified model, ``kd =
+        safe_velocity_gain m / Ts``, ``kp = safe_position_gain kd / Ts``
+        (:mod:`.derived_gains`; ``pd_ki`` kept), with m at most ``pd_kd Ts /
+        safe_velocity_gain`` (the start-up PD's own inertia scale).
     safe_velocity_gain, safe_position_gain : list of float
         kappa_d, kappa_p of the identified safe law: fractions of a velocity
         error removed, and of a position error turned into a velocity
@@ -137,10 +139,6 @@ class ControllerConfig:
         at most ``dither_torque_fraction`` of the torque limit.
     dither_torque_fraction : float
         Bound of the identified dither as a fraction of ``torque_limit``.
-    startup_torque_floor : float
-        Start-up torque bound at t = 0 as a fraction of ``torque_limit``.
-    startup_torque_ramp_time : float
-        Time [s] over which that bound rises geometrically to 1; 0 = off.
     dither_time : float
         Dither only during the first dither_time seconds; 0 = always.
     dither_seed : int
@@ -191,9 +189,6 @@ class ControllerConfig:
     dither_amplitude: list = dataclasses.field(default_factory=lambda: [2.0, 4.0, 0.2])
     dither_velocity: list = dataclasses.field(default_factory=lambda: [0.0])
     dither_torque_fraction: float = 0.02
-    startup_probe_fraction: float = 0.0
-    startup_torque_floor: float = 1e-6
-    startup_torque_ramp_time: float = 0.2
     dither_time: float = 0.0
     dither_seed: int = 0
 
@@ -305,6 +300,7 @@ class LoqController:
         self.supervisor = Supervisor(cfg)
         self.trusted_inertia = TrustedInertia(cfg.n_joints, cfg.inertia_growth)
         self.inertia = None
+        self._dither = np.zeros(cfg.n_joints)
         self._rng = np.random.default_rng(cfg.dither_seed)
         self.set_weights(Q=cfg.Q, R=cfg.R, rho=cfg.rho)
         self._u_prev = np.zeros(cfg.n_joints)
@@ -406,31 +402,36 @@ class LoqController:
             sigma = self._dither_sigma()
             if np.any(sigma > 0.0) and (cfg.dither_time == 0.0 or t < cfg.dither_time):
                 # persistently exciting dither, N(0, sigma_d^2) per joint
-                u = u + self._rng.standard_normal(cfg.n_joints) * sigma
-            if cfg.startup and self.supervisor.phase == STARTUP and \
-                    cfg.startup_probe_fraction > 0.0:
-                # start-up probe: N(0, (beta(t) f torque_limit)^2), beta from floor to 1
-                probe = cfg.startup_probe_fraction * startup_torque_bound(
-                    t, cfg.torque_limit, cfg.startup_torque_floor, cfg.startup_torque_ramp_time)
-                u = u + self._rng.standard_normal(cfg.n_joints) * probe
+                self._dither = self._rng.standard_normal(cfg.n_joints) * sigma
+                u = u + self._dither
+            else:
+                self._dither = np.zeros(cfg.n_joints)
         u = self._finish(u, rate_limit=cfg.mode == 'loq' and info.get('alpha', 0.0) > 0.0)
         info['u'] = u
         self.last = info
         return u
 
     def _identify_inertia(self, ydot, snapshot):
-        """Trusted effective inertia from the snapshot's B; the identified safe law's gains."""
+        """Trusted effective inertia from the snapshot's B; the safe law's gains."""
         cfg = self.cfg
+        if cfg.safe_law == 'fixed' and not any(cfg.dither_velocity):
+            return
         if snapshot is not None:
             G = input_gain(snapshot['B'], self.activation, ydot, snapshot_scales(snapshot))
             monitor = self.supervisor.monitor
             trusted = self.supervisor.phase == STARTUP or \
                 monitor.rms <= cfg.startup_error_threshold
             m = self.trusted_inertia.update(effective_inertia(G, cfg.Ts), trusted=trusted)
+            if m is not None and any(cfg.pd_kd):
+                # never above the inertia the start-up PD implies: m <= kd Ts / kappa_d
+                with np.errstate(divide='ignore', invalid='ignore'):
+                    bound = np.asarray(cfg.pd_kd) * cfg.Ts / np.asarray(cfg.safe_velocity_gain)
+                m = np.minimum(m, np.where(np.isfinite(bound) & (bound > 0), bound, np.inf))
+                self.trusted_inertia.value = m.copy()
             if m is not None:
                 self.inertia = m
         in_startup = self.supervisor.phase == STARTUP
-        if cfg.safe_law == 'fixed' or (cfg.safe_law == 'identified_after_startup' and in_startup):
+        if cfg.safe_law == 'fixed' or in_startup:
             self.pd.kp = np.asarray(cfg.pd_kp, dtype=float)
             self.pd.kd = np.asarray(cfg.pd_kd, dtype=float)
         else:
@@ -442,9 +443,8 @@ class LoqController:
         """Dither standard deviation per joint: fixed part + identified part [N m]."""
         cfg = self.cfg
         sigma = np.asarray(cfg.dither_amplitude, dtype=float)
-        after_startup = cfg.safe_law != 'identified_after_startup' or \
-            self.supervisor.phase != STARTUP
-        if self.inertia is not None and any(cfg.dither_velocity) and after_startup:
+        if self.inertia is not None and any(cfg.dither_velocity) and \
+                self.supervisor.phase != STARTUP:
             sigma = sigma + dither_sigma(self.inertia, cfg.Ts, cfg.dither_velocity,
                                          cfg.torque_limit, cfg.dither_torque_fraction)
         return sigma

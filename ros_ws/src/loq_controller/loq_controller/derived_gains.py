@@ -35,13 +35,6 @@ position error turned into a velocity correction per sample.
 Dither: standard deviation ``sigma_j = dither_velocity_j m_j / Ts`` [N m],
 i.e. a velocity change of ``dither_velocity_j`` [rad/s] per sample whatever
 the joint's inertia, at most ``dither_torque_fraction`` of the torque limit.
-
-Start-up torque bound: while the identifier has seen nothing, no torque size
-is known to be safe (joint inertias of one arm span five decades), so the
-command of the start-up phase is bounded by ``beta(t) * torque_limit`` with
-``beta`` rising geometrically from ``startup_torque_floor`` to 1 over
-``startup_torque_ramp_time``: every joint is excited, from a torque far below
-any limit, while the identifier converges.
 """
 
 import numpy as np
@@ -160,27 +153,3 @@ def dither_sigma(m, Ts, dither_velocity, torque_limit, torque_fraction):
     """
     sigma = np.asarray(dither_velocity, dtype=float) * np.asarray(m, dtype=float) / Ts
     return np.minimum(sigma, float(torque_fraction) * np.asarray(torque_limit, dtype=float))
-
-
-def startup_torque_bound(t, torque_limit, floor, ramp_time):
-    """``beta(t) torque_limit``, ``beta = floor^(1 - t / ramp_time)`` (1 from ``ramp_time`` on).
-
-    Parameters
-    ----------
-    t : float
-        Time since the start [s].
-    torque_limit : array_like, shape (P,)
-    floor : float
-        beta(0), in (0, 1].
-    ramp_time : float
-        [s]; 0: no bound.
-
-    Returns
-    -------
-    numpy.ndarray, shape (P,)
-    """
-    limit = np.asarray(torque_limit, dtype=float)
-    if ramp_time <= 0.0 or t >= ramp_time:
-        return limit
-    # beta = floor^(1 - t / T): log-linear from floor to 1
-    return limit * float(floor) ** (1.0 - t / ramp_time)

@@ -60,11 +60,10 @@ CONFIG_PARAMETERS = (
     _spec('pd_kd', 'double_array', 'PD derivative gains [N m s/rad] (mode pd; the safe law '
           'with safe_law fixed); tuned per arm', **NON_NEGATIVE),
     _spec('pd_ki', 'double_array', 'safe law / PD integral gains [N m/(rad s)]', **NON_NEGATIVE),
-    _spec('safe_law', 'string', 'identified: start-up / fallback PD gains from the identified '
-          'model (kd = safe_velocity_gain m / Ts, kp = safe_position_gain kd / Ts, m = Ts / '
-          '|G_jj|); identified_after_startup: pd_kp, pd_kd in the start-up phase, identified '
-          'after it; fixed: pd_kp, pd_kd', choices=('identified', 'identified_after_startup',
-                                                     'fixed')),
+    _spec('safe_law', 'string', 'fixed: the safe law is the PD pd_kp, pd_kd; identified: '
+          'that PD in the start-up phase, after it (fallbacks) gains from the identified model '
+          '(kd = safe_velocity_gain m / Ts, kp = safe_position_gain kd / Ts, m = Ts / |G_jj|, '
+          'at most pd_kd Ts / safe_velocity_gain)', choices=('fixed', 'identified')),
     _spec('safe_velocity_gain', 'double_array', 'kappa_d of the identified safe law: fraction '
           'of a velocity error removed per sample (stable below 2)', low=0, high=2,
           high_open=True),
@@ -107,12 +106,6 @@ CONFIG_PARAMETERS = (
           **NON_NEGATIVE),
     _spec('dither_torque_fraction', 'double', 'bound of the identified dither as a fraction '
           'of torque_limit', low=0, high=1),
-    _spec('startup_probe_fraction', 'double', 'start-up probe: N(0, sigma^2) with sigma this '
-          'fraction of the start-up torque bound; 0 = off', low=0, high=1),
-    _spec('startup_torque_floor', 'double', 'start-up probe bound at t = 0 as a fraction of '
-          'torque_limit', low=0, high=1, low_open=True),
-    _spec('startup_torque_ramp_time', 'double', 'time [s] over which that bound rises '
-          'geometrically to torque_limit; 0 = off', **NON_NEGATIVE),
     _spec('dither_time', 'double', 'dither only during the first dither_time seconds; '
           '0 = always', **NON_NEGATIVE),
     _spec('dither_seed', 'int', 'seed of the dither generator', low=-2**63, high=2**63 - 1),

@@ -63,10 +63,12 @@ ABLATIONS = {
                              '_sim': ENCODERS},
     'pd+encoders': {'preset': 'default', 'mode': 'pd', 'position_source': 'measured',
                     '_sim': ENCODERS},
-    # issue 12 (opt-in): the fallback PD and the dither from the identified model
-    # (loq_controller.derived_gains); the start-up keeps the condition's fixed PD
-    'loq_identified': {'preset': 'default', 'safe_law': 'identified_after_startup',
-                       'dither_amplitude': 0.0, 'dither_velocity': 0.005},
+    # issue 12 (opt-in, loq_controller.derived_gains): the dither from the identified
+    # model, and also the fallback PD; the start-up keeps the condition's fixed PD
+    'loq_identified_dither': {'preset': 'default', 'dither_amplitude': 0.0,
+                              'dither_velocity': 0.005},
+    'loq_identified': {'preset': 'default', 'safe_law': 'identified', 'dither_amplitude': 0.0,
+                       'dither_velocity': 0.005},
 }
 #: every controller a sweep can run, by name
 ALL_CONTROLLERS = dict(CONTROLLERS, **ABLATIONS)

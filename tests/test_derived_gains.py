@@ -1,0 +1,135 @@
+"""Safe-law gains and dither from the identified model (loq_controller.derived_gains).
+
+Hand-computed values for each formula, the input gain against a finite
+difference of the identifier's own prediction, and the controller using them:
+the fixed PD in the start-up, the identified gains and dither after it, on 2,
+3, 6 and 7 joints with one configuration (a decoupled plant whose inertias
+span four decades, its exact input matrix as the snapshot).
+"""
+
+import numpy as np
+import pytest
+
+from loq_controller.controller import ControllerConfig, LoqController
+from loq_controller.derived_gains import (TrustedInertia, dither_sigma, effective_inertia,
+                                          input_gain, safe_gains)
+from sernn_ident.activation import Activation
+from sernn_ident.scaling import SignalScaling
+
+ACT = Activation(1.0, 3.0, 1e-6)
+B = np.array([[0.002, 0.0], [0.001, 0.004]])
+
+
+def test_input_gain_at_rest_is_the_slope_of_g_times_b_transpose():
+    # g(v) = 3 tanh(v / 2): g'(0) = a b / 2 = 1.5
+    np.testing.assert_allclose(input_gain(B, ACT, [0.0, 0.0]),
+                               [[0.003, 0.0015], [0.0, 0.006]])
+    # at ydot_1 = 1: g' = a (b^2 - y^2) / (2 b) = 8 / 6
+    np.testing.assert_allclose(input_gain(B, ACT, [1.0, 0.0])[0], [0.002 * 4 / 3, 0.001 * 4 / 3])
+
+
+def test_input_gain_is_the_derivative_of_the_scaled_prediction():
+    """Finite difference of ydot(k+1) = s_y g(A^T y_s + B^T u_s) + o_y at a hold model."""
+    scales = SignalScaling(np.array([0.1, -0.2]), np.array([2.0, 0.5]),
+                           np.array([1.0, 0.0]), np.array([10.0, 40.0]))
+    ydot = np.array([0.9, 0.4])
+    y_s = (ydot - scales.y_offset) / scales.y_scale
+    A = np.diag(ACT.ginv(y_s) / y_s)                 # A^T y_s = ginv(y_s): ydot(k+1) = ydot(k)
+
+    def predict(u):
+        u_s = (u - scales.u_offset) / scales.u_scale
+        return scales.y_scale * ACT.g(A.T @ y_s + B.T @ u_s) + scales.y_offset
+
+    u0, h = scales.u_offset.copy(), 1e-4
+    numeric = np.column_stack([(predict(u0 + h * e) - predict(u0 - h * e)) / (2 * h)
+                               for e in np.eye(2)])
+    np.testing.assert_allclose(predict(u0), ydot)
+    np.testing.assert_allclose(input_gain(B, ACT, ydot, scales), numeric, rtol=1e-6)
+
+
+def test_effective_inertia_is_one_over_the_inverse_inertia_diagonal():
+    D = np.array([[2.0, 0.5], [0.5, 1.0]])           # D^-1 = [[1, -0.5], [-0.5, 2]] / 1.75
+    np.testing.assert_allclose(effective_inertia(0.01 * np.linalg.inv(D), 0.01), [1.75, 0.875])
+    assert effective_inertia(np.zeros((2, 2)), 0.01).tolist() == [np.inf, np.inf]
+
+
+def test_safe_gains_and_dither_by_hand():
+    kp, kd = safe_gains([2.0, 0.01], 0.01, 0.3, [0.3, 0.6])
+    np.testing.assert_allclose(kd, [60.0, 0.3])      # kappa_d m / Ts
+    np.testing.assert_allclose(kp, [1800.0, 18.0])   # kappa_p kd / Ts
+    np.testing.assert_allclose(dither_sigma([2.0, 0.01], 0.01, 0.005, [100.0, 100.0], 0.02),
+                               [1.0, 0.005])          # dv m / Ts
+    np.testing.assert_allclose(dither_sigma([2.0, 0.01], 0.01, 0.005, [10.0, 1e-3], 0.02),
+                               [0.2, 2e-5])           # at most 2 % of the limit
+
+
+def test_trusted_inertia_drops_at_once_grows_slowly_and_freezes_when_untrusted():
+    trusted = TrustedInertia(2, growth=1.1)
+    assert trusted.update([np.inf, 1.0]) is None     # nothing finite yet
+    np.testing.assert_allclose(trusted.update([1.0, 1.0]), [1.0, 1.0])
+    np.testing.assert_allclose(trusted.update([5.0, 0.5]), [1.1, 0.5])
+    np.testing.assert_allclose(trusted.update([0.1, 0.1], trusted=False), [1.1, 0.5])
+    np.testing.assert_allclose(trusted.update([np.inf, 0.6]), [1.21, 0.55])
+
+
+def _config(n, **extra):
+    values = dict(n_joints=n, torque_limit=[100.0], pd_kp=[1e4], pd_kd=[1e3],
+                  safe_law='identified', dither_amplitude=[0.0], dither_velocity=[0.005])
+    return ControllerConfig.from_dict(dict(values, **extra))
+
+
+def _plant_snapshot(m, Ts):
+    """The snapshot of a decoupled plant ydot(k+1) = ydot(k) + Ts / m u(k) near rest."""
+    n = len(m)
+    return {'A': np.eye(n) / 1.5, 'B': np.diag(Ts / (1.5 * np.asarray(m))), 'C': np.zeros((n, n)),
+            'E_o': np.zeros(n)}
+
+
+def test_the_controller_uses_the_fixed_pd_in_start_up_then_the_identified_gains():
+    m = np.array([4.0, 0.5, 1e-3])
+    cfg = _config(3)
+    ctrl = LoqController(cfg, lambda t: (np.zeros(3), np.zeros(3)))
+    snap = _plant_snapshot(m, cfg.Ts)
+    ctrl.compute(0, np.zeros(3), snap)
+    assert ctrl.phase == 'startup'
+    np.testing.assert_allclose(ctrl.pd.kd, [1e3] * 3)
+    assert np.all(ctrl._dither_sigma() == 0.0)           # no dither before the model counts
+    for k in range(1, 80):
+        ctrl.compute(k, np.zeros(3), snap)
+    assert ctrl.phase == 'loq'
+    np.testing.assert_allclose(ctrl.inertia, m)
+    np.testing.assert_allclose(ctrl.pd.kd, 0.3 * m / cfg.Ts)
+    np.testing.assert_allclose(ctrl.pd.kp, 0.3 * 0.3 * m / cfg.Ts ** 2)
+    np.testing.assert_allclose(ctrl._dither_sigma(), 0.005 * m / cfg.Ts)
+    # the start-up PD bounds the inertia: m <= pd_kd Ts / kappa_d
+    low = LoqController(_config(3, pd_kd=[30.0]), lambda t: (np.zeros(3), np.zeros(3)))
+    for k in range(80):
+        low.compute(k, np.zeros(3), snap)
+    np.testing.assert_allclose(low.inertia, np.minimum(m, 30.0 * cfg.Ts / 0.3))
+
+
+@pytest.mark.parametrize('n', [2, 3, 6, 7])
+def test_one_configuration_tracks_on_2_3_6_and_7_joints(n):
+    """Decoupled plant, inertias 10 .. 1e-3 kg m^2, velocity noise 0.01: bounded and tracking."""
+    rng = np.random.default_rng(n)
+    cfg = _config(n, pd_kp=[0.0], pd_kd=[0.0], startup=False)   # identified from sample 0
+    m = np.logspace(1, -3, n)
+    Ts = cfg.Ts
+
+    def reference(t):
+        w = 0.5 + 0.1 * np.arange(n)
+        return 0.2 * np.sin(w * t), 0.2 * w * np.cos(w * t)
+
+    ctrl = LoqController(cfg, reference)
+    snap = _plant_snapshot(m, Ts)
+    q, qd, err = np.zeros(n), np.zeros(n), []
+    for k in range(1000):
+        y = qd + rng.normal(0.0, 0.1, n)
+        u = ctrl.compute(k, y, snap)
+        qd = qd + Ts * np.clip(u, -100.0, 100.0) / m
+        q = q + Ts * qd
+        if k >= 200:
+            err.append(q - reference((k + 1) * Ts)[0])
+    rms = float(np.sqrt(np.mean(np.square(err))))
+    assert np.all(np.isfinite(err)) and rms < 0.05, rms
+    np.testing.assert_allclose(ctrl.inertia, m, rtol=0.05)
