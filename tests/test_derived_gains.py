@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from loq_controller.controller import ControllerConfig, LoqController
-from loq_controller.derived_gains import (TrustedInertia, dither_sigma, effective_inertia,
-                                          input_gain, safe_gains)
+from loq_controller.derived_gains import (StartupProbe, TrustedInertia, dither_sigma,
+                                          effective_inertia, input_gain, safe_gains)
 from sernn_ident.activation import Activation
 from sernn_ident.scaling import SignalScaling
 
@@ -54,9 +54,10 @@ def test_effective_inertia_is_one_over_the_inverse_inertia_diagonal():
 
 
 def test_safe_gains_and_dither_by_hand():
-    kp, kd = safe_gains([2.0, 0.01], 0.01, 0.3, [0.3, 0.6])
+    kp, kd, ki = safe_gains([2.0, 0.01], 0.01, 0.3, [0.3, 0.6], 0.05)
     np.testing.assert_allclose(kd, [60.0, 0.3])      # kappa_d m / Ts
     np.testing.assert_allclose(kp, [1800.0, 18.0])   # kappa_p kd / Ts
+    np.testing.assert_allclose(ki, [9000.0, 90.0])   # kappa_i kp / Ts
     np.testing.assert_allclose(dither_sigma([2.0, 0.01], 0.01, 0.005, [100.0, 100.0], 0.02),
                                [1.0, 0.005])          # dv m / Ts
     np.testing.assert_allclose(dither_sigma([2.0, 0.01], 0.01, 0.005, [10.0, 1e-3], 0.02),
@@ -70,6 +71,49 @@ def test_trusted_inertia_drops_at_once_grows_slowly_and_freezes_when_untrusted()
     np.testing.assert_allclose(trusted.update([5.0, 0.5]), [1.1, 0.5])
     np.testing.assert_allclose(trusted.update([0.1, 0.1], trusted=False), [1.1, 0.5])
     np.testing.assert_allclose(trusted.update([np.inf, 0.6]), [1.21, 0.55])
+
+
+def test_startup_probe_estimate_by_hand():
+    """lam = 1, one joint, dydot = 2, 1, 3 after the probes 1, -1, 1 (by hand)."""
+    probe = StartupProbe(1, 0.01, [10.0], floor=0.1, ramp_rate=2.0, torque_fraction=0.5,
+                         probe_velocity=0.05, t=3.0, forgetting=1.0)
+    probe._y_prev = np.zeros(1)
+    y = 0.0
+    for d, dy in ((1.0, 2.0), (-1.0, 1.0), (1.0, 3.0)):
+        probe._d_prev = np.array([d])
+        y += dy
+        probe.update([y])
+    # G = S_yd / S_dd = (2 - 1 + 3) / 3; rss = S_yy - S_yd G = 14 - 16 / 3
+    G = 4.0 / 3.0
+    se = np.sqrt((14.0 - 16.0 / 3.0) / 2.0) / np.sqrt(3.0)
+    np.testing.assert_allclose(probe.gain, [G])
+    np.testing.assert_allclose(probe.standard_error, [se])
+    assert not probe.known[0]                        # G < 3 se
+    np.testing.assert_allclose(probe.inertia, [0.01 / (G + 3.0 * se)])
+
+
+def test_startup_probe_ramps_from_the_floor_and_finds_the_gain_under_gravity():
+    """dydot = G d + gravity + noise: the estimate is unbiased, the probe stops ramping."""
+    rng = np.random.default_rng(3)
+    G_true = np.array([0.002, 50.0])                  # inertias 5 and 2e-4 kg m^2
+    probe = StartupProbe(2, 0.01, [100.0, 10.0], floor=1e-6, ramp_rate=2.0,
+                         torque_fraction=0.5, probe_velocity=0.05, t=3.0, forgetting=0.98)
+    first = probe.probe()
+    np.testing.assert_allclose(np.abs(first), [1e-4, 1e-5])       # floor x torque limit
+    y, d, known_at = np.zeros(2), first, [None, None]
+    for k in range(300):
+        y = y + G_true * d + 0.2 + rng.normal(0.0, 0.1, 2)          # gravity: +0.2 rad/s / sample
+        probe.update(y)
+        for j in range(2):
+            if known_at[j] is None and probe.known[j]:
+                known_at[j] = k
+        d = probe.probe()
+    assert None not in known_at
+    assert known_at[1] < known_at[0]                  # the light joint responds first
+    assert np.all(np.abs(probe.gain - G_true) < 3.0 * probe.standard_error)   # its interval
+    np.testing.assert_allclose(probe.gain, G_true, rtol=0.5)
+    assert abs(d[1]) == pytest.approx(0.05 / abs(probe.gain[1]))  # a kick of probe_velocity
+    assert np.all(probe.inertia < 0.01 / G_true)      # the conservative side
 
 
 def _config(n, **extra):
@@ -100,6 +144,7 @@ def test_the_controller_uses_the_fixed_pd_in_start_up_then_the_identified_gains(
     np.testing.assert_allclose(ctrl.inertia, m)
     np.testing.assert_allclose(ctrl.pd.kd, 0.3 * m / cfg.Ts)
     np.testing.assert_allclose(ctrl.pd.kp, 0.3 * 0.3 * m / cfg.Ts ** 2)
+    np.testing.assert_allclose(ctrl.pd.ki, 0.05 * 0.3 * 0.3 * m / cfg.Ts ** 3)
     np.testing.assert_allclose(ctrl._dither_sigma(), 0.005 * m / cfg.Ts)
     # the start-up PD bounds the inertia: m <= pd_kd Ts / kappa_d
     low = LoqController(_config(3, pd_kd=[30.0]), lambda t: (np.zeros(3), np.zeros(3)))

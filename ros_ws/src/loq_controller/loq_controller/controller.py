@@ -23,8 +23,8 @@ from sernn_ident.scaling import snapshot_scales
 
 from .baselines import ComputedTorqueController, PDController
 from .control_law import loq_control, loq_target
-from .derived_gains import (TrustedInertia, dither_sigma, effective_inertia, input_gain,
-                            safe_gains)
+from .derived_gains import (StartupProbe, TrustedInertia, dither_sigma, effective_inertia,
+                            input_gain, safe_gains)
 from .parameters import CONFIG_PARAMETERS
 from .position_estimate import PositionIntegrator
 from .startup import LOQ, STARTUP, Supervisor
@@ -87,13 +87,27 @@ class ControllerConfig:
         safe_velocity_gain m / Ts``, ``kp = safe_position_gain kd / Ts``
         (:mod:`.derived_gains`; ``pd_ki`` kept), with m at most ``pd_kd Ts /
         safe_velocity_gain`` (the start-up PD's own inertia scale).
-    safe_velocity_gain, safe_position_gain : list of float
-        kappa_d, kappa_p of the identified safe law: fractions of a velocity
-        error removed, and of a position error turned into a velocity
-        correction, per sample.
+    safe_velocity_gain, safe_position_gain, safe_integral_gain : list of float
+        kappa_d, kappa_p, kappa_i of the derived safe law: fractions of a
+        velocity error removed, of a position error turned into a velocity
+        correction, and of the proportional torque integrated, per sample.
+    safe_integral_fraction : float
+        Bound of the derived law's integral torque, fraction of ``torque_limit``.
     inertia_growth : float
         Largest factor per sample by which the trusted identified inertia
         may grow.
+    startup_law : str
+        ``fixed``: the start-up law is the safe law's PD; ``probed``: a
+        probe sized from the torque limits (:class:`.derived_gains.StartupProbe`)
+        measures each joint's input gain, and the start-up PD's gains (and
+        the safe law's after it, unless ``safe_law: identified``) follow from
+        it; the start-up lasts until every joint's response is significant.
+    probe_floor, probe_ramp_rate, probe_torque_fraction : float
+        The probe's first amplitude and cap (fractions of ``torque_limit``)
+        and its growth per sample.
+    probe_velocity : list of float
+        Velocity change per sample [rad/s] of the probe once the joint's
+        response is known.
     pd_integral_limit : float
         Bound on the PID integral torque [N m].
     ct_kp, ct_kd : list of float
@@ -171,7 +185,14 @@ class ControllerConfig:
     safe_law: str = 'fixed'
     safe_velocity_gain: list = dataclasses.field(default_factory=lambda: [0.3])
     safe_position_gain: list = dataclasses.field(default_factory=lambda: [0.3])
+    safe_integral_gain: list = dataclasses.field(default_factory=lambda: [0.05])
+    safe_integral_fraction: float = 0.5
     inertia_growth: float = 1.05
+    startup_law: str = 'fixed'
+    probe_floor: float = 1e-6
+    probe_ramp_rate: float = 2.0
+    probe_torque_fraction: float = 0.5
+    probe_velocity: list = dataclasses.field(default_factory=lambda: [0.05])
     startup: bool = True
     startup_min_time: float = 0.3
     startup_error_threshold: float = 0.3
@@ -301,6 +322,13 @@ class LoqController:
         self.trusted_inertia = TrustedInertia(cfg.n_joints, cfg.inertia_growth)
         self.inertia = None
         self._dither = np.zeros(cfg.n_joints)
+        self.probe = StartupProbe(
+            cfg.n_joints, cfg.Ts, cfg.torque_limit, cfg.probe_floor, cfg.probe_ramp_rate,
+            cfg.probe_torque_fraction, cfg.probe_velocity,
+            seed=cfg.dither_seed + 1) if cfg.startup_law == 'probed' and cfg.startup else None
+        self._probing = self.probe is not None
+        self._known = np.zeros(cfg.n_joints, dtype=bool)
+        self.supervisor.ready = not self._probing
         self._rng = np.random.default_rng(cfg.dither_seed)
         self.set_weights(Q=cfg.Q, R=cfg.R, rho=cfg.rho)
         self._u_prev = np.zeros(cfg.n_joints)
@@ -406,6 +434,8 @@ class LoqController:
                 u = u + self._dither
             else:
                 self._dither = np.zeros(cfg.n_joints)
+            if self._probing:
+                u = u + self.probe.probe()      # start-up probe (derived_gains.StartupProbe)
         u = self._finish(u, rate_limit=cfg.mode == 'loq' and info.get('alpha', 0.0) > 0.0)
         info['u'] = u
         self.last = info
@@ -414,6 +444,20 @@ class LoqController:
     def _identify_inertia(self, ydot, snapshot):
         """Trusted effective inertia from the snapshot's B; the safe law's gains."""
         cfg = self.cfg
+        in_startup = self.supervisor.phase == STARTUP
+        if self._probing:
+            if in_startup and not np.all(self._known):
+                # start-up: gains from the probe's inertia (upper confidence bound of G)
+                self.probe.update(ydot)
+                self.inertia = self.probe.inertia
+                self._known = self._known | self.probe.known
+                self._set_derived_gains(self.inertia)
+                return
+            self._probing = False          # every joint's response known: the probe stops
+            self.probe.stop()
+            self.supervisor.ready = True
+        if self.probe is not None and cfg.safe_law == 'fixed':
+            return      # the start-up's inertia and gains stay (the probe's safe law)
         if cfg.safe_law == 'fixed' and not any(cfg.dither_velocity):
             return
         if snapshot is not None:
@@ -422,27 +466,37 @@ class LoqController:
             trusted = self.supervisor.phase == STARTUP or \
                 monitor.rms <= cfg.startup_error_threshold
             m = self.trusted_inertia.update(effective_inertia(G, cfg.Ts), trusted=trusted)
-            if m is not None and any(cfg.pd_kd):
-                # never above the inertia the start-up PD implies: m <= kd Ts / kappa_d
+            if m is not None and (any(cfg.pd_kd) or self.probe is not None):
+                # never above the start-up's inertia: the probe's, or m <= kd Ts / kappa_d
                 with np.errstate(divide='ignore', invalid='ignore'):
-                    bound = np.asarray(cfg.pd_kd) * cfg.Ts / np.asarray(cfg.safe_velocity_gain)
+                    bound = self.probe.inertia if self.probe is not None else \
+                        np.asarray(cfg.pd_kd) * cfg.Ts / np.asarray(cfg.safe_velocity_gain)
                 m = np.minimum(m, np.where(np.isfinite(bound) & (bound > 0), bound, np.inf))
                 self.trusted_inertia.value = m.copy()
             if m is not None:
                 self.inertia = m
-        in_startup = self.supervisor.phase == STARTUP
         if cfg.safe_law == 'fixed' or in_startup:
             self.pd.kp = np.asarray(cfg.pd_kp, dtype=float)
             self.pd.kd = np.asarray(cfg.pd_kd, dtype=float)
+            self.pd.ki = np.asarray(cfg.pd_ki, dtype=float)
+            self.pd.integral_limit = cfg.pd_integral_limit
         else:
-            m = self.inertia if self.inertia is not None else np.zeros(cfg.n_joints)
-            self.pd.kp, self.pd.kd = safe_gains(m, cfg.Ts, cfg.safe_velocity_gain,
-                                                cfg.safe_position_gain)
+            self._set_derived_gains(self.inertia if self.inertia is not None
+                                    else np.zeros(cfg.n_joints))
+
+    def _set_derived_gains(self, m):
+        """The safe law's PID from the inertia m (derived_gains.safe_gains)."""
+        cfg = self.cfg
+        self.pd.kp, self.pd.kd, self.pd.ki = safe_gains(
+            m, cfg.Ts, cfg.safe_velocity_gain, cfg.safe_position_gain, cfg.safe_integral_gain)
+        self.pd.integral_limit = cfg.safe_integral_fraction * np.asarray(cfg.torque_limit)
 
     def _dither_sigma(self):
         """Dither standard deviation per joint: fixed part + identified part [N m]."""
         cfg = self.cfg
         sigma = np.asarray(cfg.dither_amplitude, dtype=float)
+        if self._probing:
+            return sigma
         if self.inertia is not None and any(cfg.dither_velocity) and \
                 self.supervisor.phase != STARTUP:
             sigma = sigma + dither_sigma(self.inertia, cfg.Ts, cfg.dither_velocity,

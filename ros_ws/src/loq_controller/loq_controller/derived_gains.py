@@ -24,13 +24,16 @@ high gains: the dangerous side in discrete time), and is frozen while the
 identifier's running prediction error is above the start-up threshold
 outside the start-up phase (a fallback keeps the last trusted model).
 
-Safe law (start-up and fallback): a decoupled PD per joint::
+Safe law (start-up and fallback): a decoupled PID per joint::
 
-    kd_j = kappa_d,j m_j / Ts,     kp_j = kappa_p,j kd_j / Ts
+    kd_j = kappa_d,j m_j / Ts,   kp_j = kappa_p,j kd_j / Ts,   ki_j = kappa_i,j kp_j / Ts
 
 ``kappa_d`` is the fraction of a velocity error the law removes in one sample
 (dead-beat = 1, discrete-time stable below 2), ``kappa_p`` the fraction of a
-position error turned into a velocity correction per sample.
+position error turned into a velocity correction per sample, ``kappa_i`` the
+fraction of the proportional torque integrated per sample (it holds gravity
+whatever the joint's inertia; its torque at most ``safe_integral_fraction``
+of the limit).
 
 Dither: standard deviation ``sigma_j = dither_velocity_j m_j / Ts`` [N m],
 i.e. a velocity change of ``dither_velocity_j`` [rad/s] per sample whatever
@@ -122,25 +125,28 @@ class TrustedInertia:
         return self.value.copy()
 
 
-def safe_gains(m, Ts, kappa_d, kappa_p):
-    """The safe law's PD gains from the inertia: ``kd = kappa_d m / Ts``, ``kp = kappa_p kd / Ts``.
+def safe_gains(m, Ts, kappa_d, kappa_p, kappa_i=0.0):
+    """The safe law's PID gains from the inertia.
+
+    ``kd = kappa_d m / Ts``, ``kp = kappa_p kd / Ts``, ``ki = kappa_i kp / Ts``.
 
     Parameters
     ----------
     m : numpy.ndarray, shape (P,)
         Effective inertia per joint [kg m^2].
     Ts : float
-    kappa_d, kappa_p : array_like, shape (P,) or scalar
+    kappa_d, kappa_p, kappa_i : array_like, shape (P,) or scalar
         Dimensionless per-sample fractions.
 
     Returns
     -------
-    kp, kd : numpy.ndarray, shape (P,)
-        [N m/rad], [N m s/rad].
+    kp, kd, ki : numpy.ndarray, shape (P,)
+        [N m/rad], [N m s/rad], [N m/(rad s)].
     """
     kd = np.asarray(kappa_d, dtype=float) * np.asarray(m, dtype=float) / Ts
     kp = np.asarray(kappa_p, dtype=float) * kd / Ts
-    return kp, kd
+    ki = np.asarray(kappa_i, dtype=float) * kp / Ts
+    return kp, kd, ki
 
 
 def dither_sigma(m, Ts, dither_velocity, torque_limit, torque_fraction):
@@ -153,3 +159,112 @@ def dither_sigma(m, Ts, dither_velocity, torque_limit, torque_fraction):
     """
     sigma = np.asarray(dither_velocity, dtype=float) * np.asarray(m, dtype=float) / Ts
     return np.minimum(sigma, float(torque_fraction) * np.asarray(torque_limit, dtype=float))
+
+
+class StartupProbe:
+    """Start-up excitation sized from the torque limits, and the input gains it measures.
+
+    Per joint a probe ``d_j(k) = p_j(k) eps_j(k)`` (``eps`` independent random
+    signs) is added to the torque.  ``p_j`` starts at ``floor *
+    torque_limit_j`` and grows by ``ramp_rate`` per sample until the joint's
+    response is significant, then it is the torque that changes the velocity
+    by ``probe_velocity`` per sample; at most ``torque_fraction *
+    torque_limit_j``.  The probe is independent of everything else, so its
+    correlation with the next velocity change estimates the joint's input gain
+    (gravity, feedback and coupling add variance, not bias)::
+
+        G_j = S_yd / S_dd,   se_j = sqrt(sum lam^(k-i) (dydot_j - G_j d_j)^2 / (N - 1) / S_dd)
+        S_yd = sum lam^(k-i) dydot_j(i+1) d_j(i),  S_dd = sum lam^(k-i) d_j(i)^2
+
+    The inertia the safe law uses is ``m_j = Ts / (|G_j| + t se_j)``: with the
+    upper confidence bound of the gain, a safe law ``kd = kappa_d m / Ts`` has
+    a velocity-loop ratio ``kd G < kappa_d`` even while the response is still
+    buried in the noise; its gain rises as the probe grows, so every joint is
+    held and excited from a torque far below any limit.
+
+    Parameters
+    ----------
+    n : int
+    Ts : float
+    torque_limit : array_like, shape (n,)
+    floor, ramp_rate, torque_fraction : float
+    probe_velocity : array_like, shape (n,) or scalar
+        [rad/s].
+    t : float
+        Significance of a response, and the confidence factor of m.
+    forgetting : float
+    seed : int
+    """
+
+    def __init__(self, n, Ts, torque_limit, floor, ramp_rate, torque_fraction, probe_velocity,
+                 t=3.0, forgetting=0.98, seed=0):
+        self.Ts = float(Ts)
+        self.cap = float(torque_fraction) * np.asarray(torque_limit, dtype=float)
+        self.amplitude = np.minimum(float(floor) * np.asarray(torque_limit, dtype=float),
+                                    self.cap)
+        self.ramp_rate = float(ramp_rate)
+        self.probe_velocity = np.broadcast_to(np.asarray(probe_velocity, float), (n,))
+        self.t = float(t)
+        self.lam = float(forgetting)
+        self.S_yd, self.S_dd, self.S_yy, self.count = (np.zeros(n) for _ in range(4))
+        self._rng = np.random.default_rng(seed)
+        self._y_prev = None
+        self._d_prev = np.zeros(n)
+        self.n = int(n)
+
+    @property
+    def gain(self):
+        """G_j (0 before any probe)."""
+        with np.errstate(divide='ignore', invalid='ignore'):
+            return np.where(self.S_dd > 0, self.S_yd / self.S_dd, 0.0)
+
+    @property
+    def standard_error(self):
+        """se_j (inf before any probe)."""
+        with np.errstate(divide='ignore', invalid='ignore'):
+            rss = np.maximum(self.S_yy - self.S_yd * self.gain, 0.0)
+            se = np.sqrt(rss / (self.count - 1.0)) / np.sqrt(self.S_dd)
+        # one degree of freedom goes to G: at least 3 samples
+        return np.where((self.S_dd > 0) & (self.count > 2.0), se, np.inf)
+
+    @property
+    def known(self):
+        """Joints whose response is significant: |G_j| > t se_j."""
+        return np.abs(self.gain) > self.t * self.standard_error
+
+    @property
+    def inertia(self):
+        """m_j = Ts / (|G_j| + t se_j) [kg m^2] (0 before any probe)."""
+        with np.errstate(divide='ignore', invalid='ignore'):
+            m = self.Ts / (np.abs(self.gain) + self.t * self.standard_error)
+        return np.where(np.isfinite(m), m, 0.0)
+
+    def update(self, ydot):
+        """Feed ydot(k) (the response to the probe d(k-1))."""
+        y = np.asarray(ydot, dtype=float).reshape(-1)
+        if self._y_prev is not None and np.all(np.isfinite(y)):
+            dy, d, lam = y - self._y_prev, self._d_prev, self.lam
+            self.S_yd = lam * self.S_yd + dy * d
+            self.S_dd = lam * self.S_dd + d * d
+            self.S_yy = lam * self.S_yy + dy * dy
+            self.count = lam * self.count + 1.0
+        self._y_prev = y.copy()
+
+    def probe(self, known=None):
+        """The probe d(k) to add to U(k) [N m]; advances the amplitude.
+
+        ``known``: the joints to treat as known (default :attr:`known`).
+        """
+        known = self.known if known is None else np.asarray(known, dtype=bool)
+        G = self.gain
+        with np.errstate(divide='ignore', invalid='ignore'):
+            sized = np.where(known, self.probe_velocity / np.abs(G), self.amplitude)
+        p = np.minimum(sized, self.cap)
+        # p(k+1) = min(r p(k), cap) while unknown
+        self.amplitude = np.where(known, p, np.minimum(self.amplitude * self.ramp_rate, self.cap))
+        self._d_prev = p * self._rng.choice((-1.0, 1.0), self.n)
+        return self._d_prev.copy()
+
+    def stop(self):
+        """No probe from now on (the estimate keeps its last value)."""
+        self._d_prev = np.zeros(self.n)

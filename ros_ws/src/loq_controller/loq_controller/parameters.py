@@ -64,11 +64,26 @@ CONFIG_PARAMETERS = (
           'that PD in the start-up phase, after it (fallbacks) gains from the identified model '
           '(kd = safe_velocity_gain m / Ts, kp = safe_position_gain kd / Ts, m = Ts / |G_jj|, '
           'at most pd_kd Ts / safe_velocity_gain)', choices=('fixed', 'identified')),
+    _spec('startup_law', 'string', 'fixed: the start-up law is the safe law\'s PD; probed: a '
+          'probe sized from the torque limits measures each joint\'s input gain and sets the '
+          'start-up (and safe) PD gains', choices=('fixed', 'probed')),
+    _spec('probe_floor', 'double', 'startup_law probed: first probe amplitude, fraction of '
+          'torque_limit', low=0, high=1, low_open=True),
+    _spec('probe_ramp_rate', 'double', 'startup_law probed: growth of the probe per sample '
+          'while the response is not significant', low=1, low_open=True),
+    _spec('probe_torque_fraction', 'double', 'startup_law probed: largest probe, fraction of '
+          'torque_limit', low=0, high=1, low_open=True),
+    _spec('probe_velocity', 'double_array', 'startup_law probed: velocity change per sample '
+          '[rad/s] of the probe once the response is significant', **POSITIVE),
     _spec('safe_velocity_gain', 'double_array', 'kappa_d of the identified safe law: fraction '
           'of a velocity error removed per sample (stable below 2)', low=0, high=2,
           high_open=True),
     _spec('safe_position_gain', 'double_array', 'kappa_p of the identified safe law: fraction '
           'of a position error turned into a velocity correction per sample', low=0, high=1),
+    _spec('safe_integral_gain', 'double_array', 'kappa_i of the derived safe law: fraction of '
+          'the proportional torque integrated per sample', low=0, high=1),
+    _spec('safe_integral_fraction', 'double', 'bound of the derived safe law\'s integral '
+          'torque, fraction of torque_limit', low=0, high=1),
     _spec('inertia_growth', 'double', 'largest factor per sample by which the trusted '
           'identified inertia may grow', low=1, low_open=True),
     _spec('pd_integral_limit', 'double', 'bound on the PID integral torque [N m]',

@@ -95,6 +95,7 @@ class Supervisor:
         self._implausible = 0
         self.fallback_count = 0
         self.reason = ''
+        self.ready = True    # False while a start-up probe still measures (derived_gains)
 
     def _enter(self, phase, t):
         self.phase = phase
@@ -132,7 +133,7 @@ class Supervisor:
                 self.reason = reason
                 self._enter(FALLBACK, t)
         if self.phase == STARTUP:
-            if t >= cfg.startup_min_time and self._healthy(t, 0.0):
+            if t >= cfg.startup_min_time and self._healthy(t, 0.0) and self.ready:
                 self._enter(BLEND, t)
         elif self.phase == FALLBACK:
             if t - self._phase_start >= cfg.supervisor_hold_time and self._healthy(t, 0.0) \
