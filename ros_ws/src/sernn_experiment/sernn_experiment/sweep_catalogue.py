@@ -69,6 +69,9 @@ ABLATIONS = {
                               'dither_velocity': 0.005},
     'loq_identified': {'preset': 'default', 'safe_law': 'identified', 'dither_amplitude': 0.0,
                        'dither_velocity': 0.005},
+    # nothing per arm: the probed start-up, the safe law and the dither from it (issue 12)
+    'loq_probed': {'preset': 'default', 'startup_law': 'probed', 'dither_amplitude': 0.0,
+                   'dither_velocity': 0.005, 'pd_kp': 0.0, 'pd_kd': 0.0},
 }
 #: every controller a sweep can run, by name
 ALL_CONTROLLERS = dict(CONTROLLERS, **ABLATIONS)
