@@ -164,8 +164,23 @@ def default_joint_names(n):
 
 
 def config_specs(preset):
-    """:data:`CONFIG_PARAMETERS` with the defaults of ``preset`` (node declaration)."""
-    from .controller import ControllerConfig
-    defaults = ControllerConfig.from_dict({}, preset=preset).to_dict()
-    return tuple(dataclasses.replace(spec, default=defaults[spec.name])
+    """:data:`CONFIG_PARAMETERS` with the defaults of ``preset`` (node declaration).
+
+    Per-joint defaults keep their own length (one value: every joint), not
+    the length of the dataclass's ``n_joints``, so that a node with another
+    number of joints broadcasts them instead of rejecting them.
+    """
+    from .controller import PRESETS, ControllerConfig
+    ControllerConfig.from_dict({}, preset=preset)          # the preset is valid
+    defaults = {f.name: (f.default_factory() if f.default_factory is not dataclasses.MISSING
+                         else f.default) for f in dataclasses.fields(ControllerConfig)}
+    defaults.update(PRESETS[preset])
+    return tuple(dataclasses.replace(spec, default=_as_list(spec, defaults[spec.name]))
                  for spec in CONFIG_PARAMETERS)
+
+
+def _as_list(spec, value):
+    """A per-joint default as a list of floats; others unchanged."""
+    if spec.kind == 'double_array':
+        return [float(v) for v in (value if isinstance(value, (list, tuple)) else [value])]
+    return value

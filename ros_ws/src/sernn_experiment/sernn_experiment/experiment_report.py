@@ -294,7 +294,10 @@ def report_from_bag(bag, directory=None, published=None):
             f'{bag}: {complete} samples have a state estimate and a command '
             '(/loq_controller/state_estimate) at a /puma/ground_truth stamp; expected at least 2')
     sim = scenario.get('sim') or {}
-    torque_limit = sim.get('effort_limit') or [97.6, 186.4, 89.4]
+    torque_limit = sim.get('effort_limit')
+    if not torque_limit:                 # the arm's own limits (URDF or built in)
+        from puma_sim.config import arm_of
+        torque_limit = arm_of(sim).effort_limit.tolist()
     pickup = sim.get('payload_pickup_time', 3.0) if sim.get('payload_mass', 0.0) > 0 else None
     metrics = summarize(log, torque_limit, pickup_time=pickup)
     messages = {topic: {'recorded': count} for topic, count in log['counts'].items()}
