@@ -84,9 +84,10 @@ class ControllerConfig:
         ``fixed``: the safe law is the PD ``pd_kp``, ``pd_kd``;
         ``identified``: that PD in the start-up phase, after it (the
         supervisor's fallbacks) gains from the identified model, ``kd =
-        safe_velocity_gain m / Ts``, ``kp = safe_position_gain kd / Ts``
-        (:mod:`.derived_gains`; ``pd_ki`` kept), with m at most ``pd_kd Ts /
-        safe_velocity_gain`` (the start-up PD's own inertia scale).
+        safe_velocity_gain m / Ts``, ``kp = safe_position_gain kd / Ts``,
+        ``ki = safe_integral_gain kp / Ts`` (:mod:`.derived_gains`), with m
+        at most ``pd_kd Ts / safe_velocity_gain`` (the start-up PD's own
+        inertia scale).
     safe_velocity_gain, safe_position_gain, safe_integral_gain : list of float
         kappa_d, kappa_p, kappa_i of the derived safe law: fractions of a
         velocity error removed, of a position error turned into a velocity
@@ -442,7 +443,8 @@ class LoqController:
         return u
 
     def _identify_inertia(self, ydot, snapshot):
-        """Trusted effective inertia from the snapshot's B; the safe law's gains."""
+        """The inertia m (the start-up probe's, or the trusted one of the snapshot's B)
+        and the safe law's gains of this sample."""
         cfg = self.cfg
         in_startup = self.supervisor.phase == STARTUP
         if self._probing:
