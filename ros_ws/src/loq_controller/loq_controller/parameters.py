@@ -63,7 +63,8 @@ CONFIG_PARAMETERS = (
     _spec('safe_law', 'string', 'fixed: the safe law is the PD pd_kp, pd_kd; identified: '
           'that PD in the start-up phase, after it (fallbacks) gains from the identified model '
           '(kd = safe_velocity_gain m / Ts, kp = safe_position_gain kd / Ts, ki = '
-          'safe_integral_gain kp / Ts, m = Ts / |G_jj| at most pd_kd Ts / safe_velocity_gain)', choices=('fixed', 'identified')),
+          'safe_integral_gain kp / Ts, m = Ts / |G_jj| at most pd_kd Ts / safe_velocity_gain)',
+          choices=('fixed', 'identified')),
     _spec('startup_law', 'string', 'fixed: the start-up law is the safe law\'s PD; probed: a '
           'probe sized from the torque limits measures each joint\'s input gain and sets the '
           'start-up (and safe) PD gains', choices=('fixed', 'probed')),
