@@ -23,11 +23,13 @@ from sernn_ident.scaling import snapshot_scales
 
 from .baselines import ComputedTorqueController, PDController
 from .control_law import loq_control, loq_target
+from .derived_gains import (StartupProbe, TrustedInertia, dither_sigma, effective_inertia,
+                            input_gain, safe_gains)
 from .parameters import CONFIG_PARAMETERS
 from .position_estimate import PositionIntegrator
 from .smooth_law import (IdentifierObserver, approach_target, increment_weight,
                          loq_control_smooth)
-from .startup import LOQ, Supervisor
+from .startup import LOQ, STARTUP, Supervisor
 
 _RUNTIME = ('Q', 'R', 'rho')
 
@@ -89,7 +91,38 @@ class ControllerConfig:
         (:class:`.smooth_law.IdentifierObserver`); 1 = measured (thesis);
         default 0.5 (issue 17: docs/results/chatter.md).
     pd_kp, pd_kd, pd_ki : list of float
-        Safe law / PD baseline gains [N m/rad], [N m s/rad], [N m/(rad s)].
+        PD baseline gains (mode ``pd``, and the safe law with ``safe_law:
+        fixed``) [N m/rad], [N m s/rad], [N m/(rad s)]; the defaults are
+        tuned for the PUMA 3.
+    safe_law : str
+        ``fixed``: the safe law is the PD ``pd_kp``, ``pd_kd``;
+        ``identified``: that PD in the start-up phase, after it (the
+        supervisor's fallbacks) gains from the identified model, ``kd =
+        safe_velocity_gain m / Ts``, ``kp = safe_position_gain kd / Ts``,
+        ``ki = safe_integral_gain kp / Ts`` (:mod:`.derived_gains`), with m
+        at most ``pd_kd Ts / safe_velocity_gain`` (the start-up PD's own
+        inertia scale).
+    safe_velocity_gain, safe_position_gain, safe_integral_gain : list of float
+        kappa_d, kappa_p, kappa_i of the derived safe law: fractions of a
+        velocity error removed, of a position error turned into a velocity
+        correction, and of the proportional torque integrated, per sample.
+    safe_integral_fraction : float
+        Bound of the derived law's integral torque, fraction of ``torque_limit``.
+    inertia_growth : float
+        Largest factor per sample by which the trusted identified inertia
+        may grow.
+    startup_law : str
+        ``fixed``: the start-up law is the safe law's PD; ``probed``: a
+        probe sized from the torque limits (:class:`.derived_gains.StartupProbe`)
+        measures each joint's input gain, and the start-up PD's gains (and
+        the safe law's after it, unless ``safe_law: identified``) follow from
+        it; the start-up lasts until every joint's response is significant.
+    probe_floor, probe_ramp_rate, probe_torque_fraction : float
+        The probe's first amplitude and cap (fractions of ``torque_limit``)
+        and its growth per sample.
+    probe_velocity : list of float
+        Velocity change per sample [rad/s] of the probe once the joint's
+        response is known.
     pd_integral_limit : float
         Bound on the PID integral torque [N m].
     ct_kp, ct_kd : list of float
@@ -127,7 +160,14 @@ class ControllerConfig:
         Floor the singular values of B at this fraction of the largest
         before the law uses it (projection away from singular); 0 = off.
     dither_amplitude : list of float
-        Standard deviation of a Gaussian PE dither added to the torque [N m].
+        Fixed part of the standard deviation of a Gaussian PE dither added
+        to the torque [N m].
+    dither_velocity : list of float
+        Identified part of it: the velocity change per sample [rad/s] the
+        dither causes through the identified model (``m / Ts`` times it),
+        at most ``dither_torque_fraction`` of the torque limit.
+    dither_torque_fraction : float
+        Bound of the identified dither as a fraction of ``torque_limit``.
     dither_time : float
         Dither only during the first dither_time seconds; 0 = always.
     dither_seed : int
@@ -160,6 +200,17 @@ class ControllerConfig:
     pd_integral_limit: float = 50.0
     ct_kp: list = dataclasses.field(default_factory=lambda: [400.0])
     ct_kd: list = dataclasses.field(default_factory=lambda: [40.0])
+    safe_law: str = 'fixed'
+    safe_velocity_gain: list = dataclasses.field(default_factory=lambda: [0.3])
+    safe_position_gain: list = dataclasses.field(default_factory=lambda: [0.3])
+    safe_integral_gain: list = dataclasses.field(default_factory=lambda: [0.05])
+    safe_integral_fraction: float = 0.5
+    inertia_growth: float = 1.05
+    startup_law: str = 'fixed'
+    probe_floor: float = 1e-6
+    probe_ramp_rate: float = 2.0
+    probe_torque_fraction: float = 0.5
+    probe_velocity: list = dataclasses.field(default_factory=lambda: [0.05])
     startup: bool = True
     startup_min_time: float = 0.3
     startup_error_threshold: float = 0.3
@@ -175,6 +226,8 @@ class ControllerConfig:
     weight_filter_time: float = 0.0
     b_min_singular_ratio: float = 0.01
     dither_amplitude: list = dataclasses.field(default_factory=lambda: [2.0, 4.0, 0.2])
+    dither_velocity: list = dataclasses.field(default_factory=lambda: [0.0])
+    dither_torque_fraction: float = 0.02
     dither_time: float = 0.0
     dither_seed: int = 0
 
@@ -285,6 +338,16 @@ class LoqController:
         self.ct = (ComputedTorqueController(model, cfg.ct_kp, cfg.ct_kd)
                    if model is not None else None)
         self.supervisor = Supervisor(cfg)
+        self.trusted_inertia = TrustedInertia(cfg.n_joints, cfg.inertia_growth)
+        self.inertia = None
+        self._dither = np.zeros(cfg.n_joints)
+        self.probe = StartupProbe(
+            cfg.n_joints, cfg.Ts, cfg.torque_limit, cfg.probe_floor, cfg.probe_ramp_rate,
+            cfg.probe_torque_fraction, cfg.probe_velocity,
+            seed=cfg.dither_seed + 1) if cfg.startup_law == 'probed' and cfg.startup else None
+        self._probing = self.probe is not None
+        self._known = np.zeros(cfg.n_joints, dtype=bool)
+        self.supervisor.ready = not self._probing
         self._rng = np.random.default_rng(cfg.dither_seed)
         self.set_weights(Q=cfg.Q, R=cfg.R, rho=cfg.rho)
         self._u_prev = np.zeros(cfg.n_joints)
@@ -361,6 +424,8 @@ class LoqController:
         if cfg.reference_prediction == 'euler':
             # Y_d(k+1) = Y_d(k) + ydot_d(k) Ts   (thesis, under eq. 7.1)
             q_d_next = q_d + qd_d * cfg.Ts
+        if cfg.mode == 'loq':
+            self._identify_inertia(ydot, snapshot)
         u_safe = self.pd.compute(q_d, qd_d, Y, ydot)
         info = {'k': k, 'q_d': q_d, 'qd_d': qd_d, 'Y': Y.copy(), 'u_safe': u_safe}
 
@@ -384,15 +449,82 @@ class LoqController:
             else:
                 # blended hand-over: u = (1 - alpha) u_safe + alpha U*
                 u = (1.0 - alpha) * u_safe + alpha * u_loq
-            if cfg.dither_amplitude and any(cfg.dither_amplitude) and \
-                    (cfg.dither_time == 0.0 or t < cfg.dither_time):
+            sigma = self._dither_sigma()
+            if np.any(sigma > 0.0) and (cfg.dither_time == 0.0 or t < cfg.dither_time):
                 # persistently exciting dither, N(0, sigma_d^2) per joint
-                u = u + self._rng.standard_normal(cfg.n_joints) * np.asarray(
-                    cfg.dither_amplitude)
+                self._dither = self._rng.standard_normal(cfg.n_joints) * sigma
+                u = u + self._dither
+            else:
+                self._dither = np.zeros(cfg.n_joints)
+            if self._probing:
+                u = u + self.probe.probe()      # start-up probe (derived_gains.StartupProbe)
         u = self._finish(u, rate_limit=cfg.mode == 'loq' and info.get('alpha', 0.0) > 0.0)
         info['u'] = u
         self.last = info
         return u
+
+    def _identify_inertia(self, ydot, snapshot):
+        """The inertia m (the start-up probe's, or the trusted one of the snapshot's B)
+        and the safe law's gains of this sample."""
+        cfg = self.cfg
+        in_startup = self.supervisor.phase == STARTUP
+        if self._probing:
+            if in_startup and not np.all(self._known):
+                # start-up: gains from the probe's inertia (upper confidence bound of G)
+                self.probe.update(ydot)
+                self.inertia = self.probe.inertia
+                self._known = self._known | self.probe.known
+                self._set_derived_gains(self.inertia)
+                return
+            self._probing = False          # every joint's response known: the probe stops
+            self.probe.stop()
+            self.supervisor.ready = True
+        if self.probe is not None and cfg.safe_law == 'fixed':
+            return      # the start-up's inertia and gains stay (the probe's safe law)
+        if cfg.safe_law == 'fixed' and not any(cfg.dither_velocity):
+            return
+        if snapshot is not None:
+            G = input_gain(snapshot['B'], self.activation, ydot, snapshot_scales(snapshot))
+            monitor = self.supervisor.monitor
+            trusted = self.supervisor.phase == STARTUP or \
+                monitor.rms <= cfg.startup_error_threshold
+            m = self.trusted_inertia.update(effective_inertia(G, cfg.Ts), trusted=trusted)
+            if m is not None and (any(cfg.pd_kd) or self.probe is not None):
+                # never above the start-up's inertia: the probe's, or m <= kd Ts / kappa_d
+                with np.errstate(divide='ignore', invalid='ignore'):
+                    bound = self.probe.inertia if self.probe is not None else \
+                        np.asarray(cfg.pd_kd) * cfg.Ts / np.asarray(cfg.safe_velocity_gain)
+                m = np.minimum(m, np.where(np.isfinite(bound) & (bound > 0), bound, np.inf))
+                self.trusted_inertia.value = m.copy()
+            if m is not None:
+                self.inertia = m
+        if cfg.safe_law == 'fixed' or in_startup:
+            self.pd.kp = np.asarray(cfg.pd_kp, dtype=float)
+            self.pd.kd = np.asarray(cfg.pd_kd, dtype=float)
+            self.pd.ki = np.asarray(cfg.pd_ki, dtype=float)
+            self.pd.integral_limit = cfg.pd_integral_limit
+        else:
+            self._set_derived_gains(self.inertia if self.inertia is not None
+                                    else np.zeros(cfg.n_joints))
+
+    def _set_derived_gains(self, m):
+        """The safe law's PID from the inertia m (derived_gains.safe_gains)."""
+        cfg = self.cfg
+        self.pd.kp, self.pd.kd, self.pd.ki = safe_gains(
+            m, cfg.Ts, cfg.safe_velocity_gain, cfg.safe_position_gain, cfg.safe_integral_gain)
+        self.pd.integral_limit = cfg.safe_integral_fraction * np.asarray(cfg.torque_limit)
+
+    def _dither_sigma(self):
+        """Dither standard deviation per joint: fixed part + identified part [N m]."""
+        cfg = self.cfg
+        sigma = np.asarray(cfg.dither_amplitude, dtype=float)
+        if self._probing:
+            return sigma
+        if self.inertia is not None and any(cfg.dither_velocity) and \
+                self.supervisor.phase != STARTUP:
+            sigma = sigma + dither_sigma(self.inertia, cfg.Ts, cfg.dither_velocity,
+                                         cfg.torque_limit, cfg.dither_torque_fraction)
+        return sigma
 
     def _loq(self, ydot, snapshot, qd_d_next, Y_next, q_d_next):
         """U*(k) of eq. 7.4 (corrected); NaN vector if no snapshot."""

@@ -63,9 +63,38 @@ CONFIG_PARAMETERS = (
     _spec('velocity_observer_gain', 'double', 'K of the observer on the identifier\'s '
           'one-step prediction that replaces ydot(k) and E_o(k) in the law (smooth_law.py); '
           '1 = the measured velocity (thesis)', low=0, high=1, low_open=True),
-    _spec('pd_kp', 'double_array', 'safe law / PD proportional gains [N m/rad]', **NON_NEGATIVE),
-    _spec('pd_kd', 'double_array', 'safe law / PD derivative gains [N m s/rad]', **NON_NEGATIVE),
+    _spec('pd_kp', 'double_array', 'PD proportional gains [N m/rad] (mode pd; the safe law '
+          'with safe_law fixed); tuned per arm', **NON_NEGATIVE),
+    _spec('pd_kd', 'double_array', 'PD derivative gains [N m s/rad] (mode pd; the safe law '
+          'with safe_law fixed); tuned per arm', **NON_NEGATIVE),
     _spec('pd_ki', 'double_array', 'safe law / PD integral gains [N m/(rad s)]', **NON_NEGATIVE),
+    _spec('safe_law', 'string', 'fixed: the safe law is the PD pd_kp, pd_kd; identified: '
+          'that PD in the start-up phase, after it (fallbacks) gains from the identified model '
+          '(kd = safe_velocity_gain m / Ts, kp = safe_position_gain kd / Ts, ki = '
+          'safe_integral_gain kp / Ts, m = Ts / |G_jj| at most pd_kd Ts / safe_velocity_gain)',
+          choices=('fixed', 'identified')),
+    _spec('startup_law', 'string', 'fixed: the start-up law is the safe law\'s PD; probed: a '
+          'probe sized from the torque limits measures each joint\'s input gain and sets the '
+          'start-up (and safe) PD gains', choices=('fixed', 'probed')),
+    _spec('probe_floor', 'double', 'startup_law probed: first probe amplitude, fraction of '
+          'torque_limit', low=0, high=1, low_open=True),
+    _spec('probe_ramp_rate', 'double', 'startup_law probed: growth of the probe per sample '
+          'while the response is not significant', low=1, low_open=True),
+    _spec('probe_torque_fraction', 'double', 'startup_law probed: largest probe, fraction of '
+          'torque_limit', low=0, high=1, low_open=True),
+    _spec('probe_velocity', 'double_array', 'startup_law probed: velocity change per sample '
+          '[rad/s] of the probe once the response is significant', **POSITIVE),
+    _spec('safe_velocity_gain', 'double_array', 'kappa_d of the identified safe law: fraction '
+          'of a velocity error removed per sample (stable below 2)', low=0, high=2,
+          high_open=True),
+    _spec('safe_position_gain', 'double_array', 'kappa_p of the identified safe law: fraction '
+          'of a position error turned into a velocity correction per sample', low=0, high=1),
+    _spec('safe_integral_gain', 'double_array', 'kappa_i of the derived safe law: fraction of '
+          'the proportional torque integrated per sample', low=0, high=1),
+    _spec('safe_integral_fraction', 'double', 'bound of the derived safe law\'s integral '
+          'torque, fraction of torque_limit', low=0, high=1),
+    _spec('inertia_growth', 'double', 'largest factor per sample by which the trusted '
+          'identified inertia may grow', low=1, low_open=True),
     _spec('pd_integral_limit', 'double', 'bound on the PID integral torque [N m]',
           **NON_NEGATIVE),
     _spec('ct_kp', 'double_array', 'computed-torque outer loop stiffness [1/s^2]',
@@ -94,8 +123,13 @@ CONFIG_PARAMETERS = (
           'A, B, C; 0 = off (thesis: the latest weights)', **NON_NEGATIVE),
     _spec('b_min_singular_ratio', 'double', 'floor of the singular values of B, as a fraction '
           'of the largest; 0 = off', low=0, high=1, high_open=True),
-    _spec('dither_amplitude', 'double_array', 'standard deviation of a Gaussian PE dither '
-          'added to the torque [N m]', **NON_NEGATIVE),
+    _spec('dither_amplitude', 'double_array', 'fixed part of the standard deviation of a '
+          'Gaussian PE dither added to the torque [N m]', **NON_NEGATIVE),
+    _spec('dither_velocity', 'double_array', 'identified part of it: the velocity change per '
+          'sample [rad/s] it causes through the identified model (m / Ts times it)',
+          **NON_NEGATIVE),
+    _spec('dither_torque_fraction', 'double', 'bound of the identified dither as a fraction '
+          'of torque_limit', low=0, high=1),
     _spec('dither_time', 'double', 'dither only during the first dither_time seconds; '
           '0 = always', **NON_NEGATIVE),
     _spec('dither_seed', 'int', 'seed of the dither generator', low=-2**63, high=2**63 - 1),
@@ -139,8 +173,23 @@ def default_joint_names(n):
 
 
 def config_specs(preset):
-    """:data:`CONFIG_PARAMETERS` with the defaults of ``preset`` (node declaration)."""
-    from .controller import ControllerConfig
-    defaults = ControllerConfig.from_dict({}, preset=preset).to_dict()
-    return tuple(dataclasses.replace(spec, default=defaults[spec.name])
+    """:data:`CONFIG_PARAMETERS` with the defaults of ``preset`` (node declaration).
+
+    Per-joint defaults keep their own length (one value: every joint), not
+    the length of the dataclass's ``n_joints``, so that a node with another
+    number of joints broadcasts them instead of rejecting them.
+    """
+    from .controller import PRESETS, ControllerConfig
+    ControllerConfig.from_dict({}, preset=preset)          # the preset is valid
+    defaults = {f.name: (f.default_factory() if f.default_factory is not dataclasses.MISSING
+                         else f.default) for f in dataclasses.fields(ControllerConfig)}
+    defaults.update(PRESETS[preset])
+    return tuple(dataclasses.replace(spec, default=_as_list(spec, defaults[spec.name]))
                  for spec in CONFIG_PARAMETERS)
+
+
+def _as_list(spec, value):
+    """A per-joint default as a list of floats; others unchanged."""
+    if spec.kind == 'double_array':
+        return [float(v) for v in (value if isinstance(value, (list, tuple)) else [value])]
+    return value

@@ -66,6 +66,15 @@ ABLATIONS = {
                              '_sim': ENCODERS},
     'pd+encoders': {'preset': 'default', 'mode': 'pd', 'position_source': 'measured',
                     '_sim': ENCODERS},
+    # issue 12 (opt-in, loq_controller.derived_gains): the dither from the identified
+    # model, and also the fallback PD; the start-up keeps the condition's fixed PD
+    'loq_identified_dither': {'preset': 'default', 'dither_amplitude': 0.0,
+                              'dither_velocity': 0.005},
+    'loq_identified': {'preset': 'default', 'safe_law': 'identified', 'dither_amplitude': 0.0,
+                       'dither_velocity': 0.005},
+    # nothing per arm: the probed start-up, the safe law and the dither from it (issue 12)
+    'loq_probed': {'preset': 'default', 'startup_law': 'probed', 'dither_amplitude': 0.0,
+                   'dither_velocity': 0.005, 'pd_kp': 0.0, 'pd_kd': 0.0},
 }
 #: the simulator's actuator model of issue 17: 20 Hz torque bandwidth, rate limit from the
 #: joint limits (effort_limit / 0.05 s)
