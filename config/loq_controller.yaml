@@ -16,6 +16,10 @@ loq_controller:
     snapshot_timeout: 5.0
     # oldest snapshot [samples] used when the current one is late
     max_snapshot_age: 10
+    # the sim's mode: lockstep (each state waits for its own snapshot, every state answered);
+    # realtime (no wait: the newest snapshot no older than max_snapshot_age, only the newest
+    # state answered, delay_compensation auto = predict)
+    loop_mode: lockstep
     # mode computed_torque: the puma_sim params file whose model the oracle reads (payload
     # events included)
     oracle_sim_params_file: ''

@@ -70,6 +70,11 @@ puma_sim:
     mode: lockstep
     # realtime: simulated seconds per wall second
     speed_factor: 1.0
+    # realtime: samples between the state a command answers and the period it acts over
+    # (puma_sim.command_latch): 1 = the command computed from state k acts from sample k+1 on
+    # (a real robot; default); 0 = it acts over k -> k+1, the period it arrived in (no delay;
+    # not causal)
+    command_delay: 1
     # realtime: wall time [s] without a valid command before the safe stop
     command_timeout: 0.5
     # realtime safe stop: 'brake' = joint brakes engaged (qd = 0, q held, as the PUMA's power-

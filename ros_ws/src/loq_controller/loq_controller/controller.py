@@ -23,6 +23,7 @@ from sernn_ident.scaling import snapshot_scales
 
 from .baselines import ComputedTorqueController, PDController
 from .control_law import loq_control, loq_target
+from .delay_compensation import positions_ahead, predict_velocity
 from .parameters import CONFIG_PARAMETERS
 from .position_estimate import PositionIntegrator
 from .startup import LOQ, Supervisor
@@ -118,6 +119,12 @@ class ControllerConfig:
         Dither only during the first dither_time seconds; 0 = always.
     dither_seed : int
         Seed of the dither generator.
+    delay_compensation : str
+        ``none``: the command of sample k is computed for state k (lockstep,
+        the thesis); ``predict``: for the state at k+1, predicted with the
+        snapshot's model from u(k-1) (:mod:`.delay_compensation`; the command
+        acts one sample late in realtime); ``auto``: ``predict`` when the
+        node runs with ``loop_mode: realtime``, else (and in the core) ``none``.
     """
 
     mode: str = 'loq'
@@ -160,6 +167,7 @@ class ControllerConfig:
     dither_amplitude: list = dataclasses.field(default_factory=lambda: [2.0, 4.0, 0.2])
     dither_time: float = 0.0
     dither_seed: int = 0
+    delay_compensation: str = 'auto'
 
     def __post_init__(self):
         self.validate()
@@ -296,7 +304,7 @@ class LoqController:
         return self.integrator.position
 
     # -- one sample ------------------------------------------------------------
-    def compute(self, k, ydot_k, snapshot, position_k=None):
+    def compute(self, k, ydot_k, snapshot, position_k=None, u_acting=None):
         """Torque U(k) for sample k.
 
         Parameters
@@ -313,6 +321,9 @@ class LoqController:
         position_k : array_like, shape (P,), optional
             Measured joint position at k [rad]; used (and required) only with
             ``position_source: measured``.
+        u_acting : array_like, shape (M,), optional
+            ``delay_compensation: predict``: the torque acting over k -> k+1
+            (the command sent last); default: the last one computed.
 
         Returns
         -------
@@ -334,14 +345,25 @@ class LoqController:
             Y = self.integrator.update(ydot, measured_position=position_k)
         else:
             Y = self.integrator.update(ydot)
-        Y_next = self.integrator.predict()
+        Y_measured = Y
+        ahead = cfg.delay_compensation == 'predict'
+        if ahead:
+            # the command acts from k+1 on: compute it for the state predicted there
+            u_now = self._u_prev if u_acting is None else np.asarray(u_acting, dtype=float)
+            ydot_next = predict_velocity(snapshot, ydot, u_now, self.activation)
+            Y, Y_next = positions_ahead(Y, ydot, ydot_next, cfg.Ts)
+            ydot, t = ydot_next, t + cfg.Ts
+        else:
+            Y_next = self.integrator.predict()
         q_d, qd_d = self.reference(t)
         q_d_next, qd_d_next = self.reference(t + cfg.Ts)
         if cfg.reference_prediction == 'euler':
             # Y_d(k+1) = Y_d(k) + ydot_d(k) Ts   (thesis, under eq. 7.1)
             q_d_next = q_d + qd_d * cfg.Ts
         u_safe = self.pd.compute(q_d, qd_d, Y, ydot)
-        info = {'k': k, 'q_d': q_d, 'qd_d': qd_d, 'Y': Y.copy(), 'u_safe': u_safe}
+        info = {'k': k, 'q_d': q_d, 'qd_d': qd_d, 'Y': Y_measured.copy(), 'u_safe': u_safe}
+        if ahead:
+            info.update(Y_ahead=Y.copy(), ydot_ahead=ydot.copy())
 
         if cfg.mode == 'pd':
             u = u_safe
@@ -352,7 +374,7 @@ class LoqController:
             u = self.ct.compute(q_d, qd_d, qdd_d, Y, ydot)
             info.update(phase='computed_torque', alpha=0.0)
         else:
-            u_loq, E_o = self._loq(ydot, snapshot, qd_d_next, Y_next, q_d_next)
+            u_loq, E_o = self._loq(ydot, snapshot, qd_d_next, Y_next, q_d_next, ahead)
             info['u_loq'] = u_loq
             alpha = self.supervisor.step(t, E_o, u_loq, Y - q_d)
             info.update(phase=self.supervisor.phase, alpha=alpha)
@@ -373,8 +395,12 @@ class LoqController:
         self.last = info
         return u
 
-    def _loq(self, ydot, snapshot, qd_d_next, Y_next, q_d_next):
-        """U*(k) of eq. 7.4 (corrected); NaN vector if no snapshot."""
+    def _loq(self, ydot, snapshot, qd_d_next, Y_next, q_d_next, ahead=False):
+        """U*(k) of eq. 7.4 (corrected); NaN vector if no snapshot.
+
+        ``ahead``: ``ydot`` is the predicted ydot_hat(k+1), whose E_o is taken
+        as its mean, 0 (the snapshot's E_o is returned for the supervisor).
+        """
         cfg = self.cfg
         n = cfg.n_joints
         if snapshot is None:
@@ -399,16 +425,16 @@ class LoqController:
             s = np.maximum(s, cfg.b_min_singular_ratio * s[0])
             B = (U_ * s) @ Vt
         act = self.activation
-        if cfg.velocity_blend < 1.0:
+        if cfg.velocity_blend < 1.0 and not ahead:
             # ydot_hat(k) = yhat(k) + K (ydot(k) - yhat(k)) = ydot(k) - (1 - K) E_o(k)
             ydot = ydot - (1.0 - cfg.velocity_blend) * E_o
         scales = snapshot_scales(snapshot)
-        E_m = E_o
+        E_m = np.zeros_like(E_o) if ahead else E_o
         if scales is not None:
             # the weights act on scaled signals (sernn_ident.scaling): y_s = (y - o_y) / s_y,
             # E_s = E_o / s_y, positions / s_y; qd_d goes through the same map
             s_y, o_y = scales.y_scale, scales.y_offset
-            ydot, E_m = (ydot - o_y) / s_y, E_o / s_y
+            ydot, E_m = (ydot - o_y) / s_y, E_m / s_y
             qd_d_next = (qd_d_next - o_y) / s_y
             Y_next, q_d_next = Y_next / s_y, q_d_next / s_y
         # v_d(k+1) = ginv(ydot_d(k+1))

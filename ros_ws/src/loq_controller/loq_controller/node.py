@@ -20,13 +20,24 @@ Topics (remappable):
     the controller's own integrated position Y(k) (eq. 2.48) and y(k).
 ``/diagnostics`` (diagnostic_msgs/DiagnosticArray, out)
 
-Which snapshot u(k) uses: the one whose stamp equals state k's stamp
-(exactly the in-process loop's order).  If it has not arrived
-``snapshot_timeout`` seconds (wall clock: in lockstep, sim time stands still
-while everyone waits) after state k, the newest snapshot no older than
-``max_snapshot_age`` samples is used instead, and counted as stale; with none
-such the controller's safe law is used (no weights: the core's ``None``).
-States are processed strictly in order, one command each.
+Which snapshot u(k) uses (``loop_mode: lockstep``): the one whose stamp
+equals state k's stamp (exactly the in-process loop's order).  If it has not
+arrived ``snapshot_timeout`` seconds (wall clock: in lockstep, sim time
+stands still while everyone waits) after state k, the newest snapshot no
+older than ``max_snapshot_age`` samples is used instead, and counted as
+stale; with none such the controller's safe law is used (no weights: the
+core's ``None``).  States are processed strictly in order, one command each.
+
+``loop_mode: realtime`` (the sim's realtime mode; the runner sets it): no
+waiting.  u(k) uses state k's own snapshot if it is there, else at once the
+newest one no older than ``max_snapshot_age`` samples (one sample old:
+``previous_snapshots``, the usual case, since the identifier runs beside the
+controller; older: ``stale_snapshots``).  Every state is still processed in
+order (the position integral needs each velocity), but when a newer state is
+already waiting, the command of the older one is not sent
+(``skipped_commands``: it would arrive after its deadline).
+``delay_compensation: auto`` becomes ``predict`` (:mod:`.delay_compensation`),
+with the command sent last as the torque acting over k -> k+1.
 """
 
 import dataclasses
@@ -88,6 +99,10 @@ class LoqControllerNode(Node):
             self.config = ControllerConfig.from_dict(config_values, preset=preset)
         except ValueError as error:
             raise NodeParameterError(f'parameter {error}') from None
+        self.realtime = self.params['loop_mode'] == 'realtime'
+        if self.config.delay_compensation == 'auto':
+            self.config = dataclasses.replace(
+                self.config, delay_compensation='predict' if self.realtime else 'none')
         self.reference = self._load_reference()
         self.oracle = None
         if self.config.mode == 'computed_torque':
@@ -115,7 +130,9 @@ class LoqControllerNode(Node):
         self.snapshots = OrderedDict()        # stamp_ns -> WeightSnapshot
         self.sample = 0                       # k of the next command
         self.counts = {'stale_snapshots': 0, 'no_snapshot': 0, 'duplicate_snapshots': 0,
-                       'flagged_snapshots': 0, 'resent_commands': 0, 'restarts': 0}
+                       'flagged_snapshots': 0, 'resent_commands': 0, 'restarts': 0,
+                       'previous_snapshots': 0, 'skipped_commands': 0}
+        self.u_sent = None                    # realtime: torques of the last command sent
         self.rejections = Rejections()
         self.source = self.get_fully_qualified_name()
         self.last_command = None              # (stamp_ns, message) of the last command
@@ -217,6 +234,7 @@ class LoqControllerNode(Node):
         self.snapshots.clear()
         self.sample = 0
         self.last_command = None
+        self.u_sent = None
         self.core = LoqController(
             self.config, self.reference,
             model=self.oracle.model if self.oracle is not None else None)
@@ -248,11 +266,14 @@ class LoqControllerNode(Node):
             if snapshot is None:
                 waited = (self.wall.now().nanoseconds - received) * 1e-9
                 newer_state = len(self.pending_states) > 1
-                if not (newer_state or waited >= self.params['snapshot_timeout']):
+                if not (self.realtime or newer_state
+                        or waited >= self.params['snapshot_timeout']):
                     return
                 snapshot = self._fallback_snapshot(stamp)
             del self.pending_states[stamp]
-            self._command(stamp, msg, snapshot)
+            # realtime: a newer state is waiting; this command would miss its deadline
+            send = not (self.realtime and self.pending_states)
+            self._command(stamp, msg, snapshot, send)
 
     def on_timeout_check(self):
         if self.pending_states:
@@ -263,12 +284,14 @@ class LoqControllerNode(Node):
         limit_ns = self.params['max_snapshot_age'] * self.config.Ts * 1e9
         for snap_stamp in reversed(self.snapshots):
             if snap_stamp <= stamp and stamp - snap_stamp <= limit_ns + 1:
-                self.counts['stale_snapshots'] += 1
+                previous = stamp - snap_stamp <= self.config.Ts * 1e9 + 1
+                self.counts['previous_snapshots' if self.realtime and previous
+                            else 'stale_snapshots'] += 1
                 return self.snapshots[snap_stamp]
         self.counts['no_snapshot'] += 1
         return None
 
-    def _command(self, stamp, msg, snapshot):
+    def _command(self, stamp, msg, snapshot, send=True):
         k = self.sample
         if self.oracle is not None:
             self.oracle.at_sample(k)
@@ -278,13 +301,17 @@ class LoqControllerNode(Node):
             position = np.asarray(msg.position, dtype=float)
         if snapshot is not None and 'measurement_rejected' in snapshot.matrices:
             self.counts['flagged_snapshots'] += 1
-        u = self.core.compute(k, y, snapshot, position_k=position)
+        u = self.core.compute(k, y, snapshot, position_k=position, u_acting=self.u_sent)
         self.sample += 1
         # reference(k+1) first: the identifier needs it for state k+1, which follows u(k)
         self._publish_reference(k + 1, stamp + round(self.config.Ts * 1e9))
         command = encode_command(u, stamp, self.source)
         self.last_command = (stamp, command)
-        self.counter.publish(self.command_pub, command)
+        if send:
+            self.u_sent = u
+            self.counter.publish(self.command_pub, command)
+        else:
+            self.counts['skipped_commands'] += 1
         info = self.core.last
         self.counter.publish(self.estimate_pub, JointState(
             header=msg.header, name=self.joint_names,
@@ -299,6 +326,8 @@ class LoqControllerNode(Node):
         rate = (self.sample - start_samples) / max(now - start, 1e-9)
         self._rate_start = (now, self.sample)
         values = {'mode': self.config.mode, 'preset': self.params['preset'],
+                  'loop_mode': self.params['loop_mode'],
+                  'delay_compensation': self.config.delay_compensation,
                   'phase': self.core.phase, 'samples': self.sample,
                   'step_rate_hz': f'{rate:.1f}',
                   'missing_snapshots': self.core.missing_snapshot_count,

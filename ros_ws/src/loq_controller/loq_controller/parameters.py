@@ -12,6 +12,8 @@ import dataclasses
 
 from sernn_node_common.parameter_table import STATISTICS_FILE, ParameterSpec
 
+from .delay_compensation import DELAY_COMPENSATIONS
+
 MODES = ('loq', 'pd', 'computed_torque')
 PRESET_NAMES = ('default', 'thesis')
 
@@ -91,6 +93,10 @@ CONFIG_PARAMETERS = (
     _spec('dither_time', 'double', 'dither only during the first dither_time seconds; '
           '0 = always', **NON_NEGATIVE),
     _spec('dither_seed', 'int', 'seed of the dither generator', low=-2**63, high=2**63 - 1),
+    _spec('delay_compensation', 'string', 'none: u(k) for the state at k (lockstep, thesis); '
+          'predict: for the state at k+1 predicted with the identified model (the command '
+          'acts one sample late in realtime); auto: predict with loop_mode realtime, else none',
+          choices=DELAY_COMPENSATIONS),
 )
 
 NODE_PARAMETERS = (
@@ -106,6 +112,11 @@ NODE_PARAMETERS = (
     ParameterSpec('max_snapshot_age', 'int', 10,
                   'oldest snapshot [samples] used when the current one is late', low=0,
                   high=1000000, runtime=True),
+    ParameterSpec('loop_mode', 'string', 'lockstep',
+                  "the sim's mode: lockstep (each state waits for its own snapshot, every "
+                  'state answered); realtime (no wait: the newest snapshot no older than '
+                  'max_snapshot_age, only the newest state answered, '
+                  'delay_compensation auto = predict)', choices=('lockstep', 'realtime')),
     ParameterSpec('oracle_sim_params_file', 'string', '',
                   'mode computed_torque: the puma_sim params file whose model the oracle '
                   'reads (payload events included)'),

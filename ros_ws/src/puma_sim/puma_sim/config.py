@@ -128,6 +128,11 @@ def parameter_specs(arm_model='puma3', arm=None):
           "'realtime' = step on a wall-clock timer, zero-order hold", choices=MODES),
         S('speed_factor', 'double', 1.0, 'realtime: simulated seconds per wall second',
           low=0.01, high=100.0),
+        S('command_delay', 'int', 1,
+          'realtime: samples between the state a command answers and the period it acts '
+          'over (puma_sim.command_latch): 1 = the command computed from state k acts from '
+          'sample k+1 on (a real robot; default); 0 = it acts over k -> k+1, the period it '
+          'arrived in (no delay; not causal)', low=0, high=1),
         S('command_timeout', 'double', 0.5,
           'realtime: wall time [s] without a valid command before the safe stop',
           low=0.001, high=3600.0),
@@ -189,6 +194,7 @@ class SimulatorConfig:
     effort_limit: np.ndarray = None
     mode: str = None
     speed_factor: float = None
+    command_delay: int = None
     command_timeout: float = None
     safe_stop: str = None
     min_state_subscribers: int = None

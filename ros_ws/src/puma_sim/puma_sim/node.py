@@ -63,19 +63,30 @@ Modes
        published, the node waits for its reliable messages to be
        acknowledged and exits with status 0.
 ``realtime``
-    A wall timer of period ``Ts / speed_factor`` steps the sim with the last
-    accepted command (zero-order hold).  A command is accepted if valid,
-    stamped and from the bound source (same rules as lockstep) and its stamp
-    is one of the last ``MAX_LATE_SAMPLES`` states; ticks without a new
-    command are counted as ``held_commands``; a command applied at tick k+1
-    that answers a state older than k is *late* (``late_commands``; the
-    largest lateness in samples is ``max_command_lateness``).  Safe stop:
+    A wall timer of period ``Ts / speed_factor`` steps the sim, one sample a
+    tick (a tick that comes more than 1.5 periods after the previous one is
+    counted, ``overrun_ticks``: the sim then runs slower than the wall
+    clock, it never skips samples).  A command is accepted if valid, stamped
+    and from the bound source (same rules as lockstep) and its stamp is one of
+    the last ``MAX_LATE_SAMPLES`` states.  Which accepted command acts over
+    which period is the rule of :mod:`puma_sim.command_latch`
+    (``command_delay``, default 1: the command computed from state k acts
+    over k+1 -> k+2, as on a real robot; its deadline is the tick that
+    publishes state k+1).  A period whose due command has not arrived holds
+    the last command (``held_commands``) or applies the newest, older one
+    (``applied_late``); both are ``missed_deadlines``, and /diagnostics is
+    WARN for a report period in which a deadline was missed.  A command
+    received after its deadline is ``late_commands`` (largest lateness in
+    samples: ``max_command_lateness``).  Each accepted command's
+    sense-to-command latency (receipt minus the wall time its state was
+    published) goes to the ``statistics_file`` (``realtime``), which
+    ``sernn-experiment run`` summarises.  Safe stop:
     when no valid command has arrived for ``command_timeout`` wall seconds
     (and before the first command), the sim steps with ``safe_stop``:
     ``brake`` (default; joint brakes engaged, qd = 0 and q held, zero motor
-    torque, like the PUMA's power-off brakes) or ``zero_torque``.  A new
-    valid command releases the stop.  Each entry into the stop after
-    running is counted (``safe_stops``).
+    torque, like the PUMA's power-off brakes) or ``zero_torque``; the applied
+    command is forgotten.  A new valid command releases the stop once latched.
+    Each entry into the stop after running is counted (``safe_stops``).
 
 Parameters: see :func:`puma_sim.config.parameter_specs`; all declared with
 descriptions and ranges, validated at start (an invalid value ends the node
@@ -105,6 +116,7 @@ from sernn_node_common.ros_parameters import add_set_callback, declare_table, wa
 from sernn_node_common.stamps import ns_to_stamp, sample_stamp_ns
 from std_msgs.msg import Float64MultiArray
 
+from .command_latch import CommandLatch
 from .config import ARM_PARAMETERS, SimulatorConfig, arm_of, parameter_specs
 from .simulator import ArmSimulator
 
@@ -128,19 +140,19 @@ class PumaSimNode(Node):
         self.counter = PublicationCounter('puma_sim')
         self.sim = ArmSimulator(self.config)
         self.done = Future()
-        self._last_command = np.zeros(self.sim.n)
-        self._new_command = False
         self._last_command_wall = None
+        self.latch = CommandLatch(self.sim.n, self.config.command_delay)
+        self._published_walls = {}        # realtime: sample -> wall time it was published
+        self._tick_wall = None            # realtime: wall time of the last tick
+        self.overrun_ticks = 0            # realtime: ticks > 1.5 periods after the previous
+        self._warned_missed = 0           # missed deadlines at the last diagnostics
         self.rejections = Rejections()
         self._source = None               # the bound commander (sernn_node_common.command)
         self._source_wall = None          # wall time of its last accepted command
         self._command_stamp = None        # stamp answered by the last accepted command
         self.source_changes = 0
         self.resent_states = 0
-        self.late_commands = 0
-        self.max_command_lateness = 0
         self._published_wall = None       # wall time state k was (last) published
-        self.held_commands = 0
         self.safe_stops = 0
         self._state = 'waiting'
         self._started = False
@@ -246,10 +258,6 @@ class PumaSimNode(Node):
             self.get_logger().info(f'commands from {source!r}')
         self._source, self._source_wall = source, now
         self._command_stamp = stamp
-        lateness = self.sim.k - int(round(stamp / self._period_ns))
-        if lateness > 0:
-            self.late_commands += 1
-            self.max_command_lateness = max(self.max_command_lateness, lateness)
         return np.asarray(msg.data, dtype=float)
 
     def _stamp_ns(self, k):
@@ -260,13 +268,16 @@ class PumaSimNode(Node):
         command = self._accept_command(msg, now)
         if command is None:
             return
-        self._last_command = command
-        self._new_command = True
         self._last_command_wall = now
         if self.config.mode == 'lockstep':
             # lockstep: u(k), the command answering state k
-            self.sim.step(self._last_command)
+            self.sim.step(command)
             self._after_step()
+            return
+        sample = int(round(self._command_stamp / self._period_ns))
+        published = self._published_walls.get(sample)
+        latency_ns = -1 if published is None else int((now - published) * 1e9)
+        self.latch.receive(command, sample, latency_ns)
 
     # --- stepping -------------------------------------------------------
 
@@ -309,14 +320,23 @@ class PumaSimNode(Node):
             self.counter.publish(self.state_pub, self._measured)
 
     def _realtime_tick(self):
+        """Step k -> k+1 with the latched command (:mod:`puma_sim.command_latch`)."""
         if self.done.done():
             return
         now = time.monotonic()
+        period = self.config.sample_time / self.config.speed_factor
+        if self._tick_wall is not None and now - self._tick_wall > 1.5 * period:
+            self.overrun_ticks += 1
+        self._tick_wall = now
         timed_out = (self._last_command_wall is None
                      or now - self._last_command_wall > self.config.command_timeout)
-        if timed_out:
-            if self._state == 'running':
+        delay = self.config.command_delay
+        if delay == 0:
+            self.latch.latch(self.sim.k, running=not timed_out and self._state == 'running')
+        if timed_out or self.latch.applied_sample is None:
+            if timed_out and self._state == 'running':
                 self.safe_stops += 1
+                self.latch.stop()
                 self.get_logger().warn(
                     f'no valid command for {self.config.command_timeout} s: safe stop '
                     f'({self.config.safe_stop})')
@@ -329,11 +349,10 @@ class PumaSimNode(Node):
             if self._state != 'running':
                 self.get_logger().info('commands arriving: running')
             self._state = 'running'
-            if not self._new_command:
-                self.held_commands += 1
-            self.sim.step(self._last_command)
-        self._new_command = False
+            self.sim.step(self.latch.applied)
         self._after_step()
+        if delay == 1:
+            self.latch.latch(self.sim.k - 1, running=not timed_out and self._state == 'running')
 
     def _after_step(self):
         self._publish_state()
@@ -358,6 +377,9 @@ class PumaSimNode(Node):
 
     def _publish_state(self):
         self._published_wall = time.monotonic()
+        if self.config.mode == 'realtime':
+            self._published_walls[self.sim.k] = self._published_wall
+            self._published_walls.pop(self.sim.k - MAX_LATE_SAMPLES - 2, None)
         stamp = self._stamp()
         sim = self.sim
         effort = sim.applied_effort.tolist()
@@ -382,10 +404,19 @@ class PumaSimNode(Node):
 
     def write_statistics(self):
         """Messages published per topic, to ``statistics_file`` (JSON), if set."""
+        realtime = {}
+        if self.config.mode == 'realtime':
+            # the run's timing (sernn_experiment.realtime_timing summarises it)
+            realtime = {'realtime': dict(
+                self.latch.as_values(), sample_time=self.config.sample_time,
+                speed_factor=self.config.speed_factor,
+                command_delay=self.config.command_delay, overrun_ticks=self.overrun_ticks,
+                safe_stops=self.safe_stops, commands=self.latch.records)}
         self.counter.write(self.statistics_file, samples=self.sim.k,
                            rejected_commands=self.rejected_commands,
                            resent_states=self.resent_states, source_changes=self.source_changes,
-                           late_commands=self.late_commands, **self.rejections.as_values())
+                           late_commands=self.latch.late_commands,
+                           **self.rejections.as_values(), **realtime)
 
     def _diag_tick(self):
         # realtime: every period; lockstep: only while the sim makes no progress
@@ -413,11 +444,16 @@ class PumaSimNode(Node):
         self._rate_mark = (now, self.sim.k)
         sim = self.sim
         status = DiagnosticStatus()
-        warn = self._state == 'safe_stop' or stalled
+        # realtime: WARN while commands miss their deadlines (since the last report)
+        missed = self.latch.missed_deadlines - self._warned_missed
+        self._warned_missed = self.latch.missed_deadlines
+        warn = self._state == 'safe_stop' or stalled or missed > 0
         status.level = DiagnosticStatus.WARN if warn else DiagnosticStatus.OK
         status.name = 'puma_sim'
         status.hardware_id = 'puma_sim'
         status.message = f'waiting for command u({sim.k})' if stalled else self._state
+        if missed > 0:
+            status.message += f'; {missed} samples missed their command deadline'
         values = {
             'mode': self.config.mode,
             'state': self._state,
@@ -430,9 +466,9 @@ class PumaSimNode(Node):
             'command_source': self._source or '',
             'source_changes': self.source_changes,
             'resent_states': self.resent_states,
-            'held_commands': self.held_commands,
-            'late_commands': self.late_commands,
-            'max_command_lateness': self.max_command_lateness,
+            **self.latch.as_values(),
+            'command_delay': self.config.command_delay,
+            'overrun_ticks': self.overrun_ticks,
             'safe_stops': self.safe_stops,
             'step_rate_hz': f'{self._step_rate:.1f}',
             'payload_mass': sim.payload,

@@ -36,13 +36,14 @@ def _as_ros_values(specs, values, n):
     return ros
 
 
-def sim_parameters(scenario, state_readers=2, mode='lockstep'):
-    """``puma_sim`` parameters of ``scenario`` (noise seed, duration, lockstep)."""
+def sim_parameters(scenario, state_readers=2):
+    """``puma_sim`` parameters of ``scenario`` (noise seed, duration; its ``sim.mode``,
+    lockstep unless the scenario says realtime)."""
     from puma_sim.config import arm_of, parameter_specs
     arm = arm_of(scenario.sim)
     params = _as_ros_values(parameter_specs(scenario.sim.get('arm_model', 'puma3'), arm),
                             scenario.sim, arm.n)
-    params.update(duration=float(scenario.duration), mode=mode,
+    params.update(duration=float(scenario.duration), mode=params.get('mode', 'lockstep'),
                   min_state_subscribers=int(state_readers))
     if 'joint_names' not in params:
         params['joint_names'] = list(arm.joint_names)
@@ -104,6 +105,8 @@ def write_node_params(scenario, directory, state_readers=2, statistics_dir=None)
     joint_names = list(params['puma_sim']['joint_names'])
     params['sernn_ident']['joint_names'] = joint_names
     params['loq_controller']['joint_names'] = joint_names
+    # the controller's loop mode follows the sim's (realtime: no waiting, one sample ahead)
+    params['loq_controller']['loop_mode'] = params['puma_sim']['mode']
     params['sernn_ident']['use_sim_time'] = True
     params['loq_controller']['use_sim_time'] = True
     if statistics_dir is not None:

@@ -1,7 +1,8 @@
 """``sernn-experiment run SCENARIO``: the closed-loop experiment over DDS, recorded.
 
 Starts the recorder, ``sernn_ident``, ``loq_controller`` and ``puma_sim`` as
-separate processes in a ROS domain of their own (lockstep), shows progress
+separate processes in a ROS domain of their own (the scenario's ``sim.mode``:
+lockstep unless it says realtime; the console says which), shows progress
 (sim time, rate) while the sim runs the scenario's duration, stops
 everything cleanly (controller and identifier first, the recorder last, so
 that it takes every message), then writes the experiment folder::
@@ -38,6 +39,7 @@ from sernn_experiment.cli_errors import CommandParser, InputError, non_negative_
     positive_float
 from sernn_experiment.experiment_report import SCENARIO_KEY, report_from_bag
 from sernn_experiment.node_params import EXPERIMENT_TOPICS, write_node_params
+from sernn_experiment.realtime_timing import realtime_timing, timing_lines
 from sernn_experiment.scenario import check_name, load_scenario
 from sernn_ident import strict_json
 
@@ -285,7 +287,7 @@ def run_experiment(scenario, out, force=False, stream=sys.stdout):
                                        '--params-file', str(paths['puma_sim'])],
                           env, out / 'logs')
             processes.append(sim)
-            say('[experiment] nodes started; running (lockstep)')
+            say(f"[experiment] nodes started; running ({scenario.sim.get('mode', 'lockstep')})")
             started = time.monotonic()
             _wait(lambda: not sim.running(), max(600.0, 60.0 * scenario.duration),
                   'the simulation to finish', [p for p in processes if p is not sim])
@@ -308,6 +310,13 @@ def run_experiment(scenario, out, force=False, stream=sys.stdout):
     summary = report_from_bag(out / 'bag', out, published=published)
     summary['scenario'] = dict(scenario.to_dict(), **summary['scenario'])
     summary['versions'] = versions()
+    sim_statistics = out / 'statistics' / 'puma_sim.json'
+    timing = realtime_timing(json.loads(sim_statistics.read_text())) \
+        if sim_statistics.is_file() else None
+    if timing is not None:
+        summary['realtime'] = timing
+        with open(out / 'report.md', 'a') as report:
+            report.write('\n'.join(timing_lines(timing)))
     strict_json.write(out / 'summary.json', summary)
     return summary
 
@@ -345,6 +354,12 @@ def main(argv=None):
           f"{m['dead_reckoning_floor']:.4f} rad")
     lost = {t: row for t, row in summary['messages'].items()
             if 'published' in row and row['published'] != row['recorded']}
+    timing = summary.get('realtime')
+    if timing is not None:
+        latency = timing['latency_ms'] or {'p50': float('nan'), 'p99': float('nan')}
+        print(f"[experiment] realtime: sense-to-command latency p50 {latency['p50']:.2f} ms, "
+              f"p99 {latency['p99']:.2f} ms; missed deadlines {timing['missed_deadlines']} of "
+              f"{timing['samples']} samples")
     print('[experiment] every published message recorded' if not lost else
           f'[experiment] WARNING: published != recorded on {lost}')
     return 0
