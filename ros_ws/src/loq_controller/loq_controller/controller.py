@@ -23,7 +23,7 @@ from sernn_ident.scaling import snapshot_scales
 
 from .baselines import ComputedTorqueController, PDController
 from .control_law import loq_control, loq_target
-from .delay_compensation import positions_ahead, predict_velocity
+from .delay_compensation import OneSampleAhead, positions_ahead
 from .parameters import CONFIG_PARAMETERS
 from .position_estimate import PositionIntegrator
 from .startup import LOQ, Supervisor
@@ -279,6 +279,8 @@ class LoqController:
         self.set_weights(Q=cfg.Q, R=cfg.R, rho=cfg.rho)
         self._u_prev = np.zeros(cfg.n_joints)
         self._weights_filtered = None
+        self.ahead = OneSampleAhead(self.activation, cfg.Ts, cfg.error_window,
+                                    cfg.startup_error_threshold)
         self._k_expected = 0
         self.nonfinite_count = 0
         self.missing_snapshot_count = 0
@@ -350,7 +352,7 @@ class LoqController:
         if ahead:
             # the command acts from k+1 on: compute it for the state predicted there
             u_now = self._u_prev if u_acting is None else np.asarray(u_acting, dtype=float)
-            ydot_next = predict_velocity(snapshot, ydot, u_now, self.activation)
+            ydot_next = self.ahead.predict(snapshot, ydot, u_now)
             Y, Y_next = positions_ahead(Y, ydot, ydot_next, cfg.Ts)
             ydot, t = ydot_next, t + cfg.Ts
         else:

@@ -6,11 +6,17 @@ previous command u(k-1) acts.  With ``delay_compensation: predict`` the
 controller predicts that state with the identified model and computes the
 command for k+1 (docs/method.md, "Realtime")::
 
-    ydot_hat(k+1) = g(A^T ydot(k) + B^T u(k-1))      (7.3 with E_o(k+1) ~ 0: its mean)
+    ydot_hat(k+1) = g(A^T ydot(k) + B^T u(k-1) + C^T E_o(k))       (7.3, the
+                    identifier's own one-step prediction; the law at k+1 then
+                    takes E_o(k+1) as its mean, 0)
     Y_hat(k+1)    = Y(k) + (Ts/2) (ydot(k) + ydot_hat(k+1))           (2.48)
     Y_hat(k+2)    = Y(k) + (Ts/2) ydot(k) + (3 Ts/2) ydot_hat(k+1)    (7.5 at k+1)
 
-Without weights yet the velocity is held: ydot_hat(k+1) = ydot(k).
+The model is used per joint only while its own one-step predictions have
+been good (:class:`OneSampleAhead`: running RMS of ydot(k) - ydot_hat(k|k-1)
+below ``startup_error_threshold``, time constant ``error_window``); before
+that (random initial weights, no weights yet) the velocity is held:
+ydot_hat(k+1) = ydot(k).
 """
 
 import numpy as np
@@ -30,16 +36,17 @@ def predict_velocity(snapshot, ydot, u, activation):
     ydot = np.asarray(ydot, dtype=float)
     if snapshot is None:
         return ydot.copy()
-    A = np.asarray(snapshot['A'], dtype=float)
-    B = np.asarray(snapshot['B'], dtype=float)
+    A, B, C = (np.asarray(snapshot[name], dtype=float) for name in ('A', 'B', 'C'))
+    E_o = np.asarray(snapshot['E_o'], dtype=float).reshape(-1)
     u = np.asarray(u, dtype=float)
     scales = snapshot_scales(snapshot)
     y_in, u_in = ydot, u
     if scales is not None:
         y_in = (ydot - scales.y_offset) / scales.y_scale
         u_in = (u - scales.u_offset) / scales.u_scale
-    # ydot_hat(k+1) = g(A^T ydot(k) + B^T u(k-1))
-    y_next = activation.g(A.T @ y_in + B.T @ u_in)
+        E_o = E_o / scales.y_scale
+    # ydot_hat(k+1) = g(A^T ydot(k) + B^T u(k-1) + C^T E_o(k))
+    y_next = activation.g(A.T @ y_in + B.T @ u_in + C.T @ E_o)
     if scales is not None:
         y_next = y_next * scales.y_scale + scales.y_offset
     return y_next
@@ -51,3 +58,38 @@ def positions_ahead(Y, ydot, ydot_next, Ts):
     Y_next = Y + 0.5 * Ts * (ydot + ydot_next)
     # Y(k+2) = Y(k) + (Ts/2) ydot(k) + (3 Ts/2) ydot(k+1)             (7.5)
     return Y_next, Y + 0.5 * Ts * ydot + 1.5 * Ts * ydot_next
+
+
+class OneSampleAhead:
+    """ydot_hat(k+1), per joint from the model where it has predicted well, else held.
+
+    Parameters
+    ----------
+    activation : Activation
+    Ts, window : float
+        Sampling period and time constant of the running RMS [s].
+    threshold : float
+        Running RMS of the model's one-step error below which it is used [rad/s].
+    """
+
+    def __init__(self, activation, Ts, window, threshold):
+        self.activation = activation
+        self.lam = min(1.0, Ts / window)
+        self.threshold = threshold
+        self.mean_square = None           # running mean of (ydot - ydot_hat(k|k-1))^2
+        self._predicted = None            # the model's ydot_hat(k+1) of the last call
+
+    def predict(self, snapshot, ydot, u):
+        """ydot_hat(k+1) for ydot = ydot(k), u acting over k -> k+1 (module docstring)."""
+        ydot = np.asarray(ydot, dtype=float)
+        if self._predicted is not None:
+            # e^2 <- e^2 + lam ((ydot(k) - ydot_hat(k|k-1))^2 - e^2)
+            error = (ydot - self._predicted) ** 2
+            self.mean_square = error if self.mean_square is None else \
+                self.mean_square + self.lam * (error - self.mean_square)
+        self._predicted = None if snapshot is None else predict_velocity(
+            snapshot, ydot, u, self.activation)
+        if self._predicted is None or self.mean_square is None:
+            return ydot.copy()
+        trusted = np.sqrt(self.mean_square) < self.threshold
+        return np.where(trusted, self._predicted, ydot)

@@ -303,20 +303,26 @@ class LoqControllerNode(Node):
             self.counts['flagged_snapshots'] += 1
         u = self.core.compute(k, y, snapshot, position_k=position, u_acting=self.u_sent)
         self.sample += 1
-        # reference(k+1) first: the identifier needs it for state k+1, which follows u(k)
-        self._publish_reference(k + 1, stamp + round(self.config.Ts * 1e9))
         command = encode_command(u, stamp, self.source)
         self.last_command = (stamp, command)
-        if send:
-            self.u_sent = u
-            self.counter.publish(self.command_pub, command)
-        else:
+        if self.realtime and send:
+            self._send(u, command)        # realtime: the command first (its deadline)
+        # reference(k+1) before the command in lockstep: the identifier needs it for
+        # state k+1, which follows u(k)
+        self._publish_reference(k + 1, stamp + round(self.config.Ts * 1e9))
+        if not self.realtime:
+            self._send(u, command)
+        elif not send:
             self.counts['skipped_commands'] += 1
         info = self.core.last
         self.counter.publish(self.estimate_pub, JointState(
             header=msg.header, name=self.joint_names,
             position=[float(x) for x in info['Y']], velocity=[float(x) for x in y],
             effort=[float(x) for x in u]))
+
+    def _send(self, u, command):
+        self.u_sent = u
+        self.counter.publish(self.command_pub, command)
 
     # -- diagnostics -------------------------------------------------------------
 

@@ -105,7 +105,7 @@ class RunResult:
     fallbacks: int
 
 
-def run(scenario, progress=None):
+def run(scenario, progress=None, command_delay=0):
     """Run one scenario in process.
 
     Parameters
@@ -114,6 +114,10 @@ def run(scenario, progress=None):
         A scenario, or a name / path for :func:`load_scenario`.
     progress : callable, optional
         ``progress(k, K)`` called every 100 samples.
+    command_delay : int, optional
+        1: u(k) acts over k+1 -> k+2 and u(k-1) over k -> k+1 (the realtime
+        sim's ``command_delay: 1`` with every command on time, without its
+        timing: deterministic); 0 (default): the lockstep order above.
 
     Returns
     -------
@@ -134,6 +138,7 @@ def run(scenario, progress=None):
     log['alpha'] = np.zeros(K)
     log['phase'] = np.zeros(K, dtype=int)
     identifier = GuardedIdentifier(net, ident['weight_limit'], ident['covariance_trace_limit'])
+    u_acting = np.zeros(P)               # command_delay 1: the command acting over k -> k+1
     for k in range(K):
         # /joint_states k: y(k) and the torque applied over the last step u(k-1)
         y = sim.measured_velocity
@@ -143,7 +148,8 @@ def run(scenario, progress=None):
         identifier.step(y, u_prev if k > 0 else None,
                         y_des=ctrl.reference(k * sim.Ts)[1] if use_y_des else None)
         snapshot = identifier.snapshot()
-        u = ctrl.compute(k, y, snapshot, position_k=sim.measured_position)
+        u = ctrl.compute(k, y, snapshot, position_k=sim.measured_position,
+                         u_acting=u_acting if command_delay else None)
         info = ctrl.last
         log['Y'][k], log['q_d'][k], log['qd_d'][k] = info['Y'], info['q_d'], info['qd_d']
         log['u'][k] = u
@@ -152,7 +158,11 @@ def run(scenario, progress=None):
         log['E_o'][k] = snapshot['E_o']
         log['gamma'][k] = net.forgetting['output']
         log['trace'][k] = net.covariance_trace['output']
-        sim.step(u)
+        if command_delay:
+            sim.step(u_acting)
+            u_acting = u
+        else:
+            sim.step(u)
         log['applied'][k] = sim.applied_effort
         if progress is not None and k % 100 == 0:
             progress(k, K)
@@ -169,7 +179,7 @@ def run(scenario, progress=None):
 
 
 def run_scenario(name_or_scenario, seed=None, controller=None, reference=None, duration=None,
-                 sim=None, identifier=None, progress=None):
+                 sim=None, identifier=None, progress=None, command_delay=0):
     """Load (or take) a scenario, apply changes, run it; returns :class:`RunResult`.
 
     ``controller``/``sim``/``identifier`` are merged into the scenario's
@@ -181,7 +191,7 @@ def run_scenario(name_or_scenario, seed=None, controller=None, reference=None, d
     if any(v is not None for v in (seed, controller, reference, duration, sim, identifier)):
         sc = sc.with_changes(seed=seed, controller=controller, reference=reference,
                              duration=duration, sim=sim, identifier=identifier)
-    return run(sc, progress=progress)
+    return run(sc, progress=progress, command_delay=command_delay)
 
 
 def payload_effect(scenario, threshold=0.005, window=0.2, hold=0.3, search=1.5):

@@ -1,0 +1,104 @@
+"""Realtime over DDS: the late-command rule with a paused controller, and the
+three-process loop with its one-sample delay.
+
+* A controller stopped (SIGSTOP) while the sim runs on its wall clock: the
+  sim holds the last command (puma_sim.command_latch), counts the held
+  periods and the missed deadlines, and /diagnostics goes WARN.
+* The three nodes in realtime (``sernn-experiment run`` of the shipped
+  realtime scenario, slowed so that a loaded CI machine meets most
+  deadlines): the arm stays bounded and tracks.  With the one-sample delay
+  and no compensation the same loop runs away (in process, deterministic:
+  tens of rad RMS), so the bound here fails a broken delay handling.
+"""
+
+import json
+import os
+import signal
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+
+from ros_harness import wait_for
+from sernn_experiment.closed_loop import run_scenario
+from sernn_experiment.scenario import load_scenario
+
+STARTUP = 60.0
+#: samples the controller stays stopped (counted on the sim's own states)
+PAUSED_SAMPLES = 30
+
+
+def _values(msg):
+    return {kv.key: kv.value for kv in msg.status[0].values}
+
+
+def _longest_hold(efforts):
+    """(length, value) of the longest run of identical consecutive efforts."""
+    best, run, value = 0, 1, None
+    for previous, current in zip(efforts, efforts[1:]):
+        run = run + 1 if np.array_equal(previous, current) else 1
+        if run > best:
+            best, value = run, current
+    return best, value
+
+
+def test_a_paused_controller_is_held_counted_and_warned(launch, test_node, tmp_path):
+    statistics = tmp_path / 'puma_sim.json'
+    truth = test_node.collect('/puma/ground_truth', JointState, depth=100000)
+    commands = test_node.collect('/effort_controller/commands', Float64MultiArray,
+                                 depth=100000)
+    diagnostics = test_node.collect('/diagnostics', DiagnosticArray, depth=10000)
+    # low PD gains: holding still with a one-sample delay, no identifier needed
+    controller = launch('loq_controller', 'loq_controller', params={
+        'mode': 'pd', 'loop_mode': 'realtime', 'pd_kp': [300.0, 600.0, 30.0],
+        'pd_kd': [10.0, 20.0, 0.3], 'dither_amplitude': [0.0], 'q0': [0.0]})
+    sim = launch('puma_sim', 'puma_sim', params={
+        'mode': 'realtime', 'command_delay': 1, 'command_timeout': 30.0,
+        'diagnostics_period': 0.1, 'statistics_file': str(statistics)})
+    wait_for(lambda: any(_values(m).get('state') == 'running' for m in diagnostics.messages
+                         if m.status[0].name == 'puma_sim'), STARTUP,
+             what='the sim running on the controller')
+    os.kill(controller.process.pid, signal.SIGSTOP)
+    try:
+        start = len(truth)
+        wait_for(lambda: len(truth) >= start + PAUSED_SAMPLES, STARTUP,
+                 what='states while the controller is stopped')
+        sent_before = [np.array(m.data) for m in commands.messages]
+    finally:
+        os.kill(controller.process.pid, signal.SIGCONT)
+    wait_for(lambda: len(truth) >= start + PAUSED_SAMPLES + 50, STARTUP,
+             what='states after the controller resumed')
+    sim.stop()
+    efforts = [np.array(m.effort) for m in truth.messages[start - 5:]]
+    length, held = _longest_hold(efforts)
+    # the hold rule: the last command keeps acting while none arrives
+    # (a command or two may have been in flight when it stopped)
+    assert length >= PAUSED_SAMPLES - 3, length
+    assert any(np.array_equal(held, sent) for sent in sent_before[-5:]), held
+    counters = json.loads(statistics.read_text())['realtime']
+    assert counters['held_commands'] >= length - 1
+    assert counters['missed_deadlines'] >= counters['held_commands']
+    assert counters['safe_stops'] == 0
+    warned = [m for m in diagnostics.messages if m.status[0].name == 'puma_sim'
+              and m.status[0].level == DiagnosticStatus.WARN
+              and 'missed their command deadline' in m.status[0].message]
+    assert warned, 'no WARN while the controller was stopped'
+    assert int(_values(warned[-1])['held_commands']) >= 1
+
+
+def test_realtime_three_process_loop_stays_bounded_and_tracks(tmp_path):
+    from sernn_experiment.runner import run_experiment
+    # 4 s of sim time at a quarter of real time (40 ms a sample on the wall clock)
+    scenario = load_scenario('thesis_7_4_2_realtime').with_changes(
+        duration=4.0, sim={'speed_factor': 0.25})
+    summary = run_experiment(scenario, tmp_path / 'run')
+    metrics, timing = summary['metrics'], summary['realtime']
+    # the same loop with the one-sample delay and no compensation runs away
+    broken = run_scenario(scenario, controller={'delay_compensation': 'none'},
+                          command_delay=1).metrics
+    assert broken['rms_true_position'] > 1.0
+    assert not metrics['diverged']
+    assert metrics['rms_true_position'] < 0.15, (metrics, timing)
+    assert timing['commands'] > 0.5 * timing['samples']
+    assert timing['latency_ms']['p50'] > 0.0
