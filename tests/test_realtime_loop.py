@@ -5,8 +5,8 @@ three-process loop with its one-sample delay.
   sim holds the last command (puma_sim.command_latch), counts the held
   periods and the missed deadlines, and /diagnostics goes WARN.
 * The three nodes in realtime (``sernn-experiment run`` of the shipped
-  realtime scenario, slowed so that a loaded CI machine meets most
-  deadlines): the arm stays bounded and tracks.  With the one-sample delay
+  realtime scenario, slowed to a twentieth of real time so that a loaded CI
+  machine meets most deadlines): the arm stays bounded and tracks.  With the one-sample delay
   and no compensation the same loop runs away (in process, deterministic:
   tens of rad RMS), so the bound here fails a broken delay handling.
 """
@@ -89,9 +89,11 @@ def test_a_paused_controller_is_held_counted_and_warned(launch, test_node, tmp_p
 
 def test_realtime_three_process_loop_stays_bounded_and_tracks(tmp_path):
     from sernn_experiment.runner import run_experiment
-    # 4 s of sim time at a quarter of real time (40 ms a sample on the wall clock)
+    # 3.5 s of sim time (past the payload pick-up at 3 s) at a twentieth of real
+    # time: 200 ms a sample on the wall clock, so that a loaded machine meets most
+    # deadlines (the benchmark, scripts/bench_realtime.py, runs it at full speed)
     scenario = load_scenario('thesis_7_4_2_realtime').with_changes(
-        duration=4.0, sim={'speed_factor': 0.25})
+        duration=3.5, sim={'speed_factor': 0.05})
     summary = run_experiment(scenario, tmp_path / 'run')
     metrics, timing = summary['metrics'], summary['realtime']
     # the same loop with the one-sample delay and no compensation runs away

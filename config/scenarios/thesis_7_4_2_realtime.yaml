@@ -3,7 +3,10 @@
 # 100 Hz wall-clock timer (puma_sim mode realtime) and each command acts one
 # sample after the state it answers (command_delay 1, as on a real robot);
 # the controller then predicts that state (loop_mode realtime,
-# delay_compensation auto = predict).  Not deterministic: timing varies.
+# delay_compensation auto = predict).  The start-up PD (safe law) gains are
+# lowered: with the default ones (3000/6000/300, 100/200/3) a one-sample delay
+# makes joint 3 oscillate until the arm runs away (in process, command_delay 1:
+# 3 of 3 seeds).  Not deterministic: timing varies.
 name: thesis_7_4_2_realtime
 description: thesis 7.4.2 with the sim in real time at 100 Hz (one-sample command delay)
 duration: 20.0
@@ -21,6 +24,8 @@ identifier:
   y_des: reference
 controller:
   preset: default
+  pd_kp: [1500.0, 3000.0, 60.0]
+  pd_kd: [50.0, 100.0, 0.6]
 reference:
   name: sum_of_sines
   joints:
