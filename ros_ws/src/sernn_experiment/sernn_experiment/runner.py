@@ -49,9 +49,6 @@ RUN_MARKER = '.sernn-experiment-run'
 RESULTS_ROOT = Path('results')
 
 
-#: Realtime scenarios: niceness of the recorder and the identifier (off the command path).
-REALTIME_NICENESS = 5
-
 #: Topics whose publishers are transient-local (the recorder must discover them).
 TRANSIENT_LOCAL_TOPICS = ('/loq_controller/reference',)
 
@@ -86,14 +83,12 @@ def executable(package, name):
 class Process:
     """One process of the experiment with its output in ``logs/<name>.log``."""
 
-    def __init__(self, name, command, env, log_dir, niceness=0):
+    def __init__(self, name, command, env, log_dir):
         self.name = name
         self.log_path = Path(log_dir) / f'{name}.log'
         self._log = open(self.log_path, 'wb')
         self.popen = subprocess.Popen(command, stdout=self._log, stderr=subprocess.STDOUT,
-                                      stdin=subprocess.DEVNULL, env=env,
-                                      preexec_fn=(lambda: os.nice(niceness)) if niceness
-                                      else None)
+                                      stdin=subprocess.DEVNULL, env=env)
 
     def running(self):
         return self.popen.poll() is None
@@ -256,9 +251,6 @@ def run_experiment(scenario, out, force=False, stream=sys.stdout):
     say = lambda text: print(text, file=stream, flush=True)  # noqa: E731
     paths = write_node_params(scenario, out / 'params', state_readers=3,
                               statistics_dir=out / 'statistics')
-    # realtime: the sense-to-command path (sim, controller) before the recorder and the
-    # identifier (which runs beside the loop; the controller never waits for it)
-    background = REALTIME_NICENESS if scenario.sim.get('mode') == 'realtime' else 0
     from domain_coordinator import domain_id as locked_domain_id
     processes = []
     with locked_domain_id() as domain:
@@ -278,15 +270,14 @@ def run_experiment(scenario, out, force=False, stream=sys.stdout):
                 if topic not in TRANSIENT_LOCAL_TOPICS:
                     recorder_command += ['--type', f'{topic}={type_name}']
             recorder_command += list(EXPERIMENT_TOPICS)
-            recorder = Process('recorder', recorder_command, env, out / 'logs', background)
+            recorder = Process('recorder', recorder_command, env, out / 'logs')
             processes.append(recorder)
             _wait(lambda: 'sernn_recorder: subscribed /diagnostics' in recorder.output(), 60,
                   'the recorder to start', [recorder])
             for node in ('sernn_ident', 'loq_controller'):
                 processes.append(Process(node, [executable(node, node), '--ros-args',
                                                 '--params-file', str(paths[node])],
-                                         env, out / 'logs',
-                                         background if node == 'sernn_ident' else 0))
+                                         env, out / 'logs'))
             # The recorder must have matched every publisher of the two nodes before
             # the sim starts the data flow (a volatile message sent earlier is lost).
             _wait(lambda: _recorder_matched(recorder.output(), NODE_TOPICS), 60,
