@@ -25,6 +25,7 @@ from .baselines import ComputedTorqueController, PDController
 from .control_law import loq_control, loq_target
 from .derived_gains import (StartupProbe, TrustedInertia, dither_sigma, effective_inertia,
                             input_gain, safe_gains)
+from .delay_compensation import OneSampleAhead, positions_ahead
 from .parameters import CONFIG_PARAMETERS
 from .position_estimate import PositionIntegrator
 from .smooth_law import (IdentifierObserver, approach_target, increment_weight,
@@ -172,6 +173,12 @@ class ControllerConfig:
         Dither only during the first dither_time seconds; 0 = always.
     dither_seed : int
         Seed of the dither generator.
+    delay_compensation : str
+        ``none``: the command of sample k is computed for state k (lockstep,
+        the thesis); ``predict``: for the state at k+1, predicted with the
+        snapshot's model from u(k-1) (:mod:`.delay_compensation`; the command
+        acts one sample late in realtime); ``auto``: ``predict`` when the
+        node runs with ``loop_mode: realtime``, else (and in the core) ``none``.
     """
 
     mode: str = 'loq'
@@ -230,6 +237,7 @@ class ControllerConfig:
     dither_torque_fraction: float = 0.02
     dither_time: float = 0.0
     dither_seed: int = 0
+    delay_compensation: str = 'auto'
 
     def __post_init__(self):
         self.validate()
@@ -355,6 +363,8 @@ class LoqController:
         self.observer = (IdentifierObserver(cfg.velocity_observer_gain, self.activation)
                          if cfg.velocity_observer_gain < 1.0 else None)
         self._to_identifier_units = None
+        self.ahead = OneSampleAhead(self.activation, cfg.Ts, cfg.error_window,
+                                    cfg.startup_error_threshold)
         self._k_expected = 0
         self.nonfinite_count = 0
         self.missing_snapshot_count = 0
@@ -380,7 +390,7 @@ class LoqController:
         return self.integrator.position
 
     # -- one sample ------------------------------------------------------------
-    def compute(self, k, ydot_k, snapshot, position_k=None):
+    def compute(self, k, ydot_k, snapshot, position_k=None, u_acting=None):
         """Torque U(k) for sample k.
 
         Parameters
@@ -397,6 +407,9 @@ class LoqController:
         position_k : array_like, shape (P,), optional
             Measured joint position at k [rad]; used (and required) only with
             ``position_source: measured``.
+        u_acting : array_like, shape (M,), optional
+            ``delay_compensation: predict``: the torque acting over k -> k+1
+            (the command sent last); default: the last one computed.
 
         Returns
         -------
@@ -418,7 +431,16 @@ class LoqController:
             Y = self.integrator.update(ydot, measured_position=position_k)
         else:
             Y = self.integrator.update(ydot)
-        Y_next = self.integrator.predict()
+        Y_measured = Y
+        ahead = cfg.delay_compensation == 'predict'
+        if ahead:
+            # the command acts from k+1 on: compute it for the state predicted there
+            u_now = self._u_prev if u_acting is None else np.asarray(u_acting, dtype=float)
+            ydot_next = self.ahead.predict(snapshot, ydot, u_now)
+            Y, Y_next = positions_ahead(Y, ydot, ydot_next, cfg.Ts)
+            ydot, t = ydot_next, t + cfg.Ts
+        else:
+            Y_next = self.integrator.predict()
         q_d, qd_d = self.reference(t)
         q_d_next, qd_d_next = self.reference(t + cfg.Ts)
         if cfg.reference_prediction == 'euler':
@@ -427,7 +449,9 @@ class LoqController:
         if cfg.mode == 'loq':
             self._identify_inertia(ydot, snapshot)
         u_safe = self.pd.compute(q_d, qd_d, Y, ydot)
-        info = {'k': k, 'q_d': q_d, 'qd_d': qd_d, 'Y': Y.copy(), 'u_safe': u_safe}
+        info = {'k': k, 'q_d': q_d, 'qd_d': qd_d, 'Y': Y_measured.copy(), 'u_safe': u_safe}
+        if ahead:
+            info.update(Y_ahead=Y.copy(), ydot_ahead=ydot.copy())
 
         if cfg.mode == 'pd':
             u = u_safe
@@ -438,7 +462,7 @@ class LoqController:
             u = self.ct.compute(q_d, qd_d, qdd_d, Y, ydot)
             info.update(phase='computed_torque', alpha=0.0)
         else:
-            u_loq, E_o = self._loq(ydot, snapshot, qd_d_next, Y_next, q_d_next)
+            u_loq, E_o = self._loq(ydot, snapshot, qd_d_next, Y_next, q_d_next, ahead)
             info['u_loq'] = u_loq
             alpha = self.supervisor.step(t, E_o, u_loq, Y - q_d)
             info.update(phase=self.supervisor.phase, alpha=alpha)
@@ -526,8 +550,12 @@ class LoqController:
                                          cfg.torque_limit, cfg.dither_torque_fraction)
         return sigma
 
-    def _loq(self, ydot, snapshot, qd_d_next, Y_next, q_d_next):
-        """U*(k) of eq. 7.4 (corrected); NaN vector if no snapshot."""
+    def _loq(self, ydot, snapshot, qd_d_next, Y_next, q_d_next, ahead=False):
+        """U*(k) of eq. 7.4 (corrected); NaN vector if no snapshot.
+
+        ``ahead``: ``ydot`` is the predicted ydot_hat(k+1), whose E_o is taken
+        as its mean, 0 (the snapshot's E_o is returned for the supervisor).
+        """
         cfg = self.cfg
         n = cfg.n_joints
         if snapshot is None:
@@ -554,20 +582,21 @@ class LoqController:
             s = np.maximum(s, cfg.b_min_singular_ratio * s[0])
             B = (U_ * s) @ Vt
         act = self.activation
-        if cfg.velocity_blend < 1.0:
+        if cfg.velocity_blend < 1.0 and not ahead:
             # ydot_hat(k) = yhat(k) + K (ydot(k) - yhat(k)) = ydot(k) - (1 - K) E_o(k)
             ydot = ydot - (1.0 - cfg.velocity_blend) * E_o
         scales = snapshot_scales(snapshot)
-        E_m = E_o
+        E_m = np.zeros_like(E_o) if ahead else E_o
         if scales is not None:
             # the weights act on scaled signals (sernn_ident.scaling): y_s = (y - o_y) / s_y,
             # E_s = E_o / s_y, positions / s_y; qd_d goes through the same map
             s_y, o_y = scales.y_scale, scales.y_offset
-            ydot, E_m = (ydot - o_y) / s_y, E_o / s_y
+            ydot, E_m = (ydot - o_y) / s_y, E_m / s_y
             qd_d_next = (qd_d_next - o_y) / s_y
             Y_next, q_d_next = Y_next / s_y, q_d_next / s_y
-        if self.observer is not None:
+        if self.observer is not None and not ahead:
             # xhat(k) on the identifier's own one-step model replaces ydot(k), E_o(k)
+            # (with ``ahead`` ydot is already the model's prediction)
             ydot, E_m = self.observer.estimate(
                 ydot, np.asarray(snapshot['A'], dtype=float),
                 np.asarray(snapshot['B'], dtype=float),
