@@ -136,5 +136,5 @@ def test_write_node_params_gives_the_controller_the_sims_mode(tmp_path):
         paths = write_node_params(load_scenario(name), tmp_path / name)
         ctrl = yaml.safe_load(paths['loq_controller'].read_text())
         sim = yaml.safe_load(paths['puma_sim'].read_text())
-        assert ctrl['loq_controller']['ros__parameters']['loop_mode'] == mode
-        assert sim['puma_sim']['ros__parameters']['mode'] == mode
+        assert ctrl['/**']['ros__parameters']['loop_mode'] == mode
+        assert sim['/**']['ros__parameters']['mode'] == mode
