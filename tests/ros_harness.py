@@ -211,7 +211,9 @@ class TestNode:
         """Wait until ``collector``'s subscription is matched with ``count`` publishers.
 
         (The graph can show a publisher before DDS has matched it: a message
-        it sends in between is lost to this subscription.)
+        it sends in between is lost to this subscription.  A publisher of this
+        test node on the same topic is matched at once and counts too: wait
+        before creating one, or count it.)
         """
         subscription = collector.subscription
         return wait_for(lambda: subscription.get_publisher_count() >= count, timeout,

@@ -155,6 +155,15 @@ def run_fuzzed(launch, test_node, scenario, directory, seed):
                               statistics_dir=stats_dir)
     commands = test_node.collect('/effort_controller/commands', Float64MultiArray, depth=10000)
     states = test_node.collect('/joint_states', JointState, depth=10000)
+    nodes = {'sernn_ident': launch('sernn_ident', 'sernn_ident',
+                                   params_file=paths['sernn_ident']),
+             'loq_controller': launch('loq_controller', 'loq_controller',
+                                      params_file=paths['loq_controller'])}
+    # Matched with the controller's publisher before this test's own command publisher
+    # exists: a publisher of the same node matches at once and would satisfy this wait,
+    # and the controller's first commands were then lost to the collector (its late
+    # match: 29 and 104 of 300 missing in 2 of 20 runs under a CPU-bound load).
+    test_node.wait_for_match(commands, timeout=30.0)
     topics = {'/joint_states': JointState, '/sernn/weights': Float64MultiArray,
               '/loq_controller/reference': JointState,
               '/effort_controller/commands': Float64MultiArray}
@@ -163,11 +172,6 @@ def run_fuzzed(launch, test_node, scenario, directory, seed):
     # the identifier reads the reference transient-local (a volatile writer does not match)
     publishers['/loq_controller/reference'] = test_node.node.create_publisher(
         JointState, '/loq_controller/reference', REFERENCE_QOS)
-    nodes = {'sernn_ident': launch('sernn_ident', 'sernn_ident',
-                                   params_file=paths['sernn_ident']),
-             'loq_controller': launch('loq_controller', 'loq_controller',
-                                      params_file=paths['loq_controller'])}
-    test_node.wait_for_match(commands, timeout=30.0)
     sim = launch('puma_sim', 'puma_sim', params_file=paths['puma_sim'])
     nodes['puma_sim'] = sim
     for topic, publisher in publishers.items():
@@ -217,10 +221,6 @@ def expected_counts(injected, stats):
     return expected
 
 
-@pytest.mark.skipif(
-    os.environ.get('SERNN_FUZZ') != '1',
-    reason='opt-in (SERNN_FUZZ=1): under a CPU-bound load it fails about 3 runs in 20 '
-           '(fewer distinct commands collected than samples run; issue 10, open)')
 @pytest.mark.parametrize('repeat', range(REPEAT))
 def test_fuzzed_loop_survives_counts_everything_and_is_not_steered(
         launch, test_node, tmp_path, repeat):
