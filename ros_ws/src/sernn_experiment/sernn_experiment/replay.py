@@ -26,10 +26,17 @@ Command line::
 
     sernn_replay BAG [--rate R | --lockstep] [--topics T ...] [--clock auto|log_time|none]
         [--wait-for-subscribers SECONDS] [--ros-args ...]
+
+SIGINT and SIGTERM (once or more) stop the player between two messages: it
+publishes nothing more, does not wait for acknowledgements, and exits with
+status 0 and no traceback (rclpy's own handlers are off: one that shuts the
+context down under a publishing loop ended it with an RCLError traceback).
 """
 
 from pathlib import Path
+import signal
 import sys
+import threading
 import time
 
 import rclpy
@@ -38,7 +45,7 @@ from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.time import Time
+from rclpy.signals import SignalHandlerOptions
 import yaml
 
 from sernn_experiment.bag_reader import bag_files, bag_info, read_messages
@@ -124,6 +131,11 @@ class BagPlayer(Node):
                            history=(HistoryPolicy.KEEP_ALL if self.lockstep
                                     else HistoryPolicy.KEEP_LAST)))
         self.published = {topic: 0 for topic in self.topics}
+        #: Set (by a signal handler, or any thread) to stop the player between messages.
+        self.stop = threading.Event()
+
+    def _stopping(self):
+        return self.stop.is_set() or not self.context.ok()
 
     def wait_for_subscribers(self, timeout, topics=None):
         """Wait until each of ``topics`` (default: all replayed) has a matched subscriber.
@@ -137,7 +149,7 @@ class BagPlayer(Node):
         deadline = time.monotonic() + timeout
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         while any(self._topic_publishers[t].get_subscription_count() < 1 for t in topics):
-            if time.monotonic() > deadline:
+            if time.monotonic() > deadline or self._stopping():
                 return False
             steady.sleep_for(Duration(seconds=0.01))
         return True
@@ -166,20 +178,26 @@ class BagPlayer(Node):
         start_log = None
         for message in read_messages(self.path, topics=self.topics, decode=False,
                                      log_time_order=True):
-            if not self.context.ok():
+            if self._stopping():
                 break
             if not self.lockstep:
                 if start_wall is None:
                     start_wall, start_log = steady.now().nanoseconds, message.log_time
                 target = start_wall + int((message.log_time - start_log) / self.rate)
-                steady.sleep_until(Time(nanoseconds=target, clock_type=ClockType.STEADY_TIME))
+                while not self._stopping() and steady.now().nanoseconds < target:
+                    # in slices: a stop request is seen within 50 ms
+                    steady.sleep_for(Duration(nanoseconds=min(
+                        50_000_000, target - steady.now().nanoseconds)))
+                if self._stopping():
+                    break
             if self._clock_publisher is not None:
                 clock = self._clock_message()
                 clock.clock.sec, clock.clock.nanosec = divmod(message.log_time, 1_000_000_000)
                 self._publish(self._clock_publisher, clock)
             self._publish(self._topic_publishers[message.topic], message.data)
             self.published[message.topic] += 1
-        self.wait_for_acknowledgements()
+        if not self._stopping():
+            self.wait_for_acknowledgements()
         return dict(self.published)
 
 
@@ -205,21 +223,27 @@ def play_command(argv):
     options = _parse_args(rclpy.utilities.remove_ros_args(argv)[1:],
                           prog=Path(argv[0]).name if argv else 'sernn_replay')
     bag_files(options.bag)            # no bag there: refused before rclpy starts
-    rclpy.init(args=argv)
+    stop = threading.Event()
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda *_: stop.set())
+    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     status = 0
     try:
         node = BagPlayer(options.bag, rate=options.rate, lockstep=options.lockstep,
                          topics=options.topics, clock=options.clock,
                          node_name=options.node_name)
+        node.stop = stop
         if options.wait_for_subscribers > 0 and not node.wait_for_subscribers(
                 options.wait_for_subscribers):
-            node.get_logger().error(
-                f'no subscriber on some topics after {options.wait_for_subscribers} s')
-            status = 1
+            if not stop.is_set():
+                node.get_logger().error(
+                    f'no subscriber on some topics after {options.wait_for_subscribers} s')
+                status = 1
         else:
             counts = node.play()
-            print(f'sernn_replay: published {counts}', flush=True)
+            print(f'sernn_replay: {"stopped after" if stop.is_set() else "published"} '
+                  f'{counts}', flush=True)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

@@ -20,6 +20,12 @@ that it takes every message), then writes the experiment folder::
 folder the runner made); any other non-empty folder, a file or a link is
 refused. The default folder ``results/<name>_seed<seed>`` stays inside
 ``results/``: a scenario name must be a plain name (no ``/``, no ``..``).
+
+SIGINT or SIGTERM (once or more) during ``run`` stops the run: every process
+it started is stopped as at a normal end (the recorder last, its bag closed),
+no report or summary is written, a line on stderr says so, and the exit
+status is 0 without a traceback (issue 10: every executable).  Before, a
+SIGTERM killed the runner alone and left its four processes running.
 """
 
 import json
@@ -69,6 +75,21 @@ class ExperimentError(RuntimeError):
     """A process of the experiment failed; the message says which and where its log is."""
 
 
+class ExperimentInterrupted(Exception):
+    """SIGINT or SIGTERM asked the run to stop (see the module docstring)."""
+
+
+#: Set by the signal handlers of :func:`main`; the run's waits check it.
+STOP_REQUESTED = threading.Event()
+
+
+def _stop_on_signals():
+    """SIGINT and SIGTERM set :data:`STOP_REQUESTED` (never raise: the run stops its
+    processes itself, and a second signal cannot interrupt that)."""
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: STOP_REQUESTED.set())
+
+
 def executable(package, name):
     """A node executable of the colcon install, found through the ament index."""
     from ament_index_python.packages import get_package_prefix
@@ -111,6 +132,8 @@ class Process:
 def _wait(predicate, timeout, what, processes=()):
     deadline = time.monotonic() + timeout
     while not predicate():
+        if STOP_REQUESTED.is_set():
+            raise ExperimentInterrupted(f'interrupted while waiting for {what}')
         for process in processes:
             if not process.running():
                 raise ExperimentError(
@@ -299,6 +322,8 @@ def run_experiment(scenario, out, force=False, stream=sys.stdout):
             # controller and identifier first, the recorder last: it drains what they sent
             for process in sorted(processes, key=lambda p: p.name == 'recorder'):
                 process.stop()
+    if STOP_REQUESTED.is_set():
+        raise ExperimentInterrupted('interrupted')
     _store_scenario(out / 'bag', scenario)
     published = {}
     for stats in (out / 'statistics').glob('*.json'):
@@ -329,8 +354,13 @@ def main(argv=None):
     if args.seed is not None or args.duration is not None:
         scenario = scenario.with_changes(seed=args.seed, duration=args.duration)
     out = Path(args.out) if args.out else default_out(scenario)
+    _stop_on_signals()
     try:
         summary = run_experiment(scenario, out, force=args.force)
+    except ExperimentInterrupted as error:
+        print(f'[experiment] {error}: every process stopped; no report (the bag in {out} '
+              'holds the run so far)', file=sys.stderr)
+        return 0
     except ExperimentError as error:
         print(f'[experiment] FAILED: {error}', file=sys.stderr)
         return 1
