@@ -46,7 +46,7 @@ from sernn_node_common.message_checks import (FUTURE_WINDOW_S, QUIET_S, Rejectio
                                               joint_state_problem, snapshot_problem)
 from sernn_node_common.ros_parameters import (NodeParameterError, add_set_callback,
                                               declare_table, warn_undeclared)
-from sernn_node_common.stamps import ns_to_stamp, stamp_to_ns
+from sernn_node_common.stamps import ns_to_stamp, source_time_ns, stamp_to_ns
 from std_msgs.msg import Float64MultiArray
 
 from loq_controller.controller import ControllerConfig, LoqController
@@ -174,7 +174,7 @@ class LoqControllerNode(Node):
 
     # -- inputs ----------------------------------------------------------------
 
-    def on_joint_states(self, msg):
+    def on_joint_states(self, msg, info):
         """Check, judge the stamp (:class:`StampOrder`), queue; rejected states get no command."""
         required = ('velocity', 'position') if self.config.position_source == 'measured' \
             else ('velocity',)
@@ -191,7 +191,9 @@ class LoqControllerNode(Node):
         if stamp in self.pending_states:
             self.rejections.reject('states', 'duplicate')
             return
-        order = self.state_order.classify(stamp, now)
+        # "quiet" is judged on the publication times (a backlog here is not a quiet source)
+        published = source_time_ns(info, time.time_ns())
+        order = self.state_order.classify(stamp, published)
         if order == 'duplicate':
             # the sim resends a state whose command it has not received: send it again
             self.rejections.reject('states', 'duplicate')
@@ -204,7 +206,7 @@ class LoqControllerNode(Node):
             return
         if order == 'restart':
             self._restart(stamp)
-        self.state_order.accept(stamp, now)
+        self.state_order.accept(stamp, published)
         self.pending_states[stamp] = (msg, now)
         self._process()
 

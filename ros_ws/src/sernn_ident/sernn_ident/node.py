@@ -13,9 +13,20 @@ A thin adapter over :mod:`sernn_ident.network`.  Topics (remappable):
     predicted from), published once u(k) is known (with sample k+1).
 ``/loq_controller/reference`` (sensor_msgs/JointState, in; only with the
 averaged forgetting signal, ``vff_signal: averaged``)
-    y_des(k) of eq. 7.6 in ``velocity``; sample k waits for the reference
-    whose stamp equals its own (to 1 us, for rounding; at most
-    ``reference_timeout``).
+    y_des(k) of eq. 7.6 in ``velocity``: the reference whose stamp equals
+    sample k's (to 1 us, for rounding).  Sample k waits for it only while it
+    can still come (the rule of :meth:`SernnIdentNode._reference_may_come`):
+    not once a newer reference (by at most ``FUTURE_WINDOW_S``) has arrived
+    (one controller publishes them in stamp order, one sample ahead: y_des(k)
+    will not come; e.g. a controller that started on a later sample than
+    this node), not while no reference publisher exists, and at most
+    ``reference_timeout``; then it updates without y_des (counted,
+    ``missing_references``).  The ``/joint_states`` subscription is made
+    once the reference subscription is matched with a publisher (or after
+    ``reference_timeout`` without one, with a warning): the sim, which
+    waits for its state readers, then cannot start the loop before
+    reference(0) can reach this node (a start-up race: sample 0 updated
+    without y_des(0) under load, a run unequal to the in-process loop).
 ``/diagnostics`` (diagnostic_msgs/DiagnosticArray, out)
 
 Per sample k, :meth:`sernn_ident.guarded_step.GuardedIdentifier.step` (the
@@ -60,7 +71,7 @@ from sernn_node_common.ros_parameters import (NodeParameterError, add_set_callba
                                               declare_table, warn_undeclared)
 from sernn_node_common.message_checks import (FUTURE_WINDOW_S, QUIET_S, Rejections,
                                               StampOrder, joint_state_problem)
-from sernn_node_common.stamps import stamp_to_ns
+from sernn_node_common.stamps import source_time_ns, stamp_to_ns
 from sernn_node_common.weight_snapshot import encode_snapshot
 
 
@@ -111,11 +122,13 @@ class SernnIdentNode(Node):
         self.weights_pub = self.create_publisher(Float64MultiArray, '/sernn/weights', qos)
         self.prediction_pub = self.create_publisher(JointState, '/sernn/prediction', qos)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        self.create_subscription(JointState, '/joint_states', self.on_joint_states, qos)
+        self._state_qos = qos
         self.needs_reference = self.config.vff_signal == 'averaged'
         self.pending = OrderedDict()     # stamp_ns -> (msg, wall ns received)
         self.references = OrderedDict()  # stamp_ns -> desired velocity y_des
+        self.newest_reference = None     # newest stamp kept
         self.missing_references = 0
+        self.state_subscription = None
         if self.needs_reference:
             reference_qos = QoSProfile(depth=100, history=HistoryPolicy.KEEP_ALL,
                                        reliability=ReliabilityPolicy.RELIABLE,
@@ -123,8 +136,13 @@ class SernnIdentNode(Node):
             self.reference_subscription = self.create_subscription(
                 JointState, '/loq_controller/reference', self.on_reference, reference_qos)
             self.reference_topic = self.reference_subscription.topic_name
-            self.create_timer(0.005, self._process_pending,
-                              clock=Clock(clock_type=ClockType.STEADY_TIME))
+            steady = Clock(clock_type=ClockType.STEADY_TIME)
+            self.create_timer(0.005, self._process_pending, clock=steady)
+            self._start_wall = time.monotonic()
+            self._subscribe_timer = self.create_timer(0.01, self._subscribe_states,
+                                                      clock=steady)
+        else:
+            self._subscribe_states()
         # On the node clock: with use_sim_time, diagnostics follow the simulation
         # (the same messages in equal runs, none once the sim has stopped).
         self.diagnostics_timer = self.create_timer(
@@ -142,6 +160,21 @@ class SernnIdentNode(Node):
         if name == 'diagnostics_period':
             self.diagnostics_timer.cancel()
             self.diagnostics_timer = self.create_timer(value, self.publish_diagnostics)
+
+    def _subscribe_states(self):
+        """Subscribe /joint_states (averaged signal: once a reference publisher is matched)."""
+        if self.needs_reference:
+            matched = self.reference_subscription.get_publisher_count() > 0
+            waited = time.monotonic() - self._start_wall
+            if not matched and waited < self.params['reference_timeout']:
+                return
+            self._subscribe_timer.cancel()
+            if not matched:
+                self.get_logger().warn(
+                    f'no publisher of {self.reference_topic} after {waited:.1f} s '
+                    '(reference_timeout): taking /joint_states without one')
+        self.state_subscription = self.create_subscription(
+            JointState, '/joint_states', self.on_joint_states, self._state_qos)
 
     # -- measurement validation ----------------------------------------------
 
@@ -187,6 +220,8 @@ class SernnIdentNode(Node):
             self.rejections.reject('references', 'duplicate')   # the first one is kept
             return False
         self.references[stamp] = np.asarray(msg.velocity, dtype=float)
+        if self.newest_reference is None or stamp > self.newest_reference:
+            self.newest_reference = stamp
         while len(self.references) > 1000:
             self.references.popitem(last=False)
         return True
@@ -208,7 +243,24 @@ class SernnIdentNode(Node):
                 return self.references[ref_stamp]
         return None
 
-    def on_joint_states(self, msg):
+    def _reference_may_come(self, stamp, received_ns):
+        """Whether y_des of the sample stamped ``stamp`` can still arrive (then it waits).
+
+        Not once a reference newer than ``stamp`` (by at most ``FUTURE_WINDOW_S``:
+        a stray far-future one ends no wait) has arrived: one controller publishes
+        them in stamp order.  Not while no publisher of the reference exists (in the
+        graph or matched).  Not after ``reference_timeout`` wall seconds.
+        """
+        newest = self.newest_reference
+        if newest is not None and stamp + 1000 < newest <= stamp + FUTURE_WINDOW_S * 1e9:
+            return False
+        if (self.reference_subscription.get_publisher_count() == 0
+                and self.count_publishers(self.reference_topic) == 0):
+            return False
+        waited = (time.monotonic_ns() - received_ns) * 1e-9
+        return waited < self.params['reference_timeout']
+
+    def on_joint_states(self, msg, info):
         """Check the message and its stamp (:class:`StampOrder`) before it touches anything.
 
         A duplicate of the last used state gets its snapshot again (a resend
@@ -218,7 +270,9 @@ class SernnIdentNode(Node):
         """
         stamp = stamp_to_ns(msg.header.stamp)
         now = time.monotonic_ns()
-        order = self.state_order.classify(stamp, now)
+        # "quiet" is judged on the publication times (a backlog here is not a quiet source)
+        published = source_time_ns(info, time.time_ns())
+        order = self.state_order.classify(stamp, published)
         problem = self._problem(msg)
         if problem is None and order == 'duplicate':
             self.rejections.reject('measurements', 'duplicate')
@@ -247,7 +301,7 @@ class SernnIdentNode(Node):
             self.pending.clear()
             self.previous_effort = None
             self.pending_prediction = None
-        self.state_order.accept(stamp, now)
+        self.state_order.accept(stamp, published)
         if not self.needs_reference:
             self._step(msg, None)
             return
@@ -260,16 +314,14 @@ class SernnIdentNode(Node):
             stamp, (msg, received) = next(iter(self.pending.items()))
             y_des = self._reference_for(stamp)
             if y_des is None:
-                waited = (time.monotonic_ns() - received) * 1e-9
-                # Wait even if newer states are queued (a lockstep replay sends them
-                # in bursts): updating without y_des would change the result.
-                publishing = self.count_publishers(self.reference_topic) > 0
-                if publishing and waited < self.params['reference_timeout']:
-                    return
                 # After a stall the executor may hand over a newer state (or this timer)
                 # before the reference that is already delivered: take those first.
                 self._take_delivered_references()
                 y_des = self._reference_for(stamp)
+            # Wait even if newer states are queued (a lockstep replay sends them in
+            # bursts): updating without a y_des that can still come changes the result.
+            if y_des is None and self._reference_may_come(stamp, received):
+                return
             if y_des is None:
                 self.missing_references += 1
                 self.get_logger().warn(
@@ -360,6 +412,7 @@ class SernnIdentNode(Node):
     def write_statistics(self):
         self.counter.write(self.params['statistics_file'], samples=self.samples,
                            rejected_measurements=self.rejected, recoveries=self.recoveries,
+                           missing_references=self.missing_references,
                            **self.rejections.as_values())
 
 
