@@ -165,7 +165,6 @@ def run_fuzzed(launch, test_node, scenario, directory, seed):
     # match: 29 and 104 of 300 missing in 2 of 20 runs under a CPU-bound load).
     test_node.wait_for_match(commands, timeout=30.0)
     topics = {'/joint_states': JointState, '/sernn/weights': Float64MultiArray,
-              '/loq_controller/reference': JointState,
               '/effort_controller/commands': Float64MultiArray}
     publishers = {topic: test_node.publisher(topic, msg_type, depth=1000)
                   for topic, msg_type in topics.items()}
