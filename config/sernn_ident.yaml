@@ -36,8 +36,8 @@ sernn_ident:
     weight_limit: 1000000.0
     # an update leaving a covariance trace above this is undone (divergence)
     covariance_trace_limit: 1000000000000.0
-    # vff_signal averaged: wall seconds to wait for y_des(k) before updating without it
-    # (counted)
+    # vff_signal averaged: wall seconds at most to wait for y_des(k) while it can still come
+    # (then without it, counted), and for a reference publisher before taking /joint_states
     reference_timeout: 5.0
     # period of /diagnostics [s, node clock: sim time with use_sim_time]
     diagnostics_period: 1.0

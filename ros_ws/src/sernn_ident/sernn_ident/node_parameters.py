@@ -47,8 +47,9 @@ PARAMETERS = (
       'an update leaving a covariance trace above this is undone (divergence)',
       low=1.0, high=1e300),
     S('reference_timeout', 'double', 5.0,
-      'vff_signal averaged: wall seconds to wait for y_des(k) before updating '
-      'without it (counted)', low=0.0, high=3600.0, runtime=True),
+      'vff_signal averaged: wall seconds at most to wait for y_des(k) while it can '
+      'still come (then without it, counted), and for a reference publisher before '
+      'taking /joint_states', low=0.0, high=3600.0, runtime=True),
     S('diagnostics_period', 'double', 1.0,
       'period of /diagnostics [s, node clock: sim time with use_sim_time]',
       low=0.01, high=3600.0, runtime=True),
