@@ -9,6 +9,7 @@ metrics' definitions evaluated here on the messages decoded by ``mcap_ros2``.
 """
 
 import json
+import os
 
 import numpy as np
 import pytest
@@ -20,6 +21,7 @@ from sernn_experiment.experiment_report import report_from_bag
 from sernn_experiment.runner import run_experiment
 from sernn_experiment.scenario import load_scenario
 
+REPEAT = int(os.environ.get('SERNN_TEST_REPEAT', '1'))
 DETERMINISTIC_TOPICS = ('/joint_states', '/sernn/weights', '/effort_controller/commands')
 
 
@@ -136,7 +138,10 @@ def test_report_from_the_bag_alone_recomputes_the_metrics(two_runs, tmp_path):
     assert written['scenario']['seed'] == 11 and written['versions']['numpy']
 
 
-def test_replay_into_a_fresh_identifier_reproduces_its_snapshots(two_runs, launch, test_node):
+@pytest.mark.parametrize('repeat', range(REPEAT))
+def test_replay_into_a_fresh_identifier_reproduces_its_snapshots(two_runs, launch, test_node,
+                                                                 repeat):
+    """(``SERNN_TEST_REPEAT`` replays of the same recording: issue 10's replay count.)"""
     _, (first, _), _ = two_runs
     recorded = payloads(first / 'bag', '/sernn/weights')
     weights = test_node.collect('/sernn/weights', Float64MultiArray, depth=5000, raw=True)
