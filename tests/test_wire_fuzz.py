@@ -17,6 +17,7 @@ import os
 
 import numpy as np
 import pytest
+import yaml
 from builtin_interfaces.msg import Time
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
@@ -146,6 +147,15 @@ RECEIVER_PREFIX = {'sernn_ident': {'/joint_states': 'rejected_measurements',
                    'puma_sim': {'/effort_controller/commands': 'rejected_commands'}}
 
 
+def _raise_wall_bounds(paths, seconds):
+    """``snapshot_timeout`` (controller) and ``reference_timeout`` (identifier) = ``seconds``."""
+    for node, name in (('loq_controller', 'snapshot_timeout'),
+                       ('sernn_ident', 'reference_timeout')):
+        document = yaml.safe_load(paths[node].read_text())
+        document[node]['ros__parameters'][name] = float(seconds)
+        paths[node].write_text(yaml.safe_dump(document))
+
+
 def run_fuzzed(launch, test_node, scenario, directory, seed):
     """Run the loop while fuzzing; return (torques, injected cases, statistics per node)."""
     rng = np.random.default_rng(seed)
@@ -153,6 +163,10 @@ def run_fuzzed(launch, test_node, scenario, directory, seed):
     stats_dir.mkdir(parents=True)
     paths = write_node_params(scenario, directory / 'params', state_readers=3,
                               statistics_dir=stats_dir)
+    # The wall-clock bounds for a dead peer (5 s) are not what is tested here: under a
+    # heavy load (2 cores, load average 25) the identifier took over 5 s for one sample
+    # while it worked through a burst, and the controller's fallback then changed the loop.
+    _raise_wall_bounds(paths, 120.0)
     commands = test_node.collect('/effort_controller/commands', Float64MultiArray, depth=10000)
     states = test_node.collect('/joint_states', JointState, depth=10000)
     nodes = {'sernn_ident': launch('sernn_ident', 'sernn_ident',
@@ -228,7 +242,8 @@ def test_fuzzed_loop_survives_counts_everything_and_is_not_steered(
     expected_torques = run(scenario).log['u']
     torques, injected, stats = run_fuzzed(launch, test_node, scenario, tmp_path, seed)
     samples = expected_torques.shape[0]
-    np.testing.assert_array_equal(torques[:samples], expected_torques)
+    np.testing.assert_array_equal(torques[:samples], expected_torques,
+                                  err_msg=f'counts of the nodes: {stats}')
     # Every injected message counted under its cause(s), by each of its receivers.  The
     # stamp causes also count the sim's own resends of a state (resent_states) and the
     # controller's resends of a command answering a resent or duplicated state.
