@@ -46,6 +46,7 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
+from rclpy.time import Time
 import yaml
 
 from sernn_experiment.bag_reader import bag_files, bag_info, read_messages
@@ -186,8 +187,9 @@ class BagPlayer(Node):
                 target = start_wall + int((message.log_time - start_log) / self.rate)
                 while not self._stopping() and steady.now().nanoseconds < target:
                     # in slices: a stop request is seen within 50 ms
-                    steady.sleep_for(Duration(nanoseconds=min(
-                        50_000_000, target - steady.now().nanoseconds)))
+                    steady.sleep_until(Time(
+                        nanoseconds=min(target, steady.now().nanoseconds + 50_000_000),
+                        clock_type=ClockType.STEADY_TIME))
                 if self._stopping():
                     break
             if self._clock_publisher is not None:
