@@ -17,6 +17,7 @@ import os
 
 import numpy as np
 import pytest
+import yaml
 from builtin_interfaces.msg import Time
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
@@ -146,6 +147,15 @@ RECEIVER_PREFIX = {'sernn_ident': {'/joint_states': 'rejected_measurements',
                    'puma_sim': {'/effort_controller/commands': 'rejected_commands'}}
 
 
+def _raise_wall_bounds(paths, seconds):
+    """``snapshot_timeout`` (controller) and ``reference_timeout`` (identifier) = ``seconds``."""
+    for node, name in (('loq_controller', 'snapshot_timeout'),
+                       ('sernn_ident', 'reference_timeout')):
+        document = yaml.safe_load(paths[node].read_text())
+        document[node]['ros__parameters'][name] = float(seconds)
+        paths[node].write_text(yaml.safe_dump(document))
+
+
 def run_fuzzed(launch, test_node, scenario, directory, seed):
     """Run the loop while fuzzing; return (torques, injected cases, statistics per node)."""
     rng = np.random.default_rng(seed)
@@ -153,21 +163,28 @@ def run_fuzzed(launch, test_node, scenario, directory, seed):
     stats_dir.mkdir(parents=True)
     paths = write_node_params(scenario, directory / 'params', state_readers=3,
                               statistics_dir=stats_dir)
+    # The wall-clock bounds for a dead peer (5 s) are not what is tested here: under a
+    # heavy load (2 cores, load average 25) the identifier took over 5 s for one sample
+    # while it worked through a burst, and the controller's fallback then changed the loop.
+    _raise_wall_bounds(paths, 120.0)
     commands = test_node.collect('/effort_controller/commands', Float64MultiArray, depth=10000)
     states = test_node.collect('/joint_states', JointState, depth=10000)
+    nodes = {'sernn_ident': launch('sernn_ident', 'sernn_ident',
+                                   params_file=paths['sernn_ident']),
+             'loq_controller': launch('loq_controller', 'loq_controller',
+                                      params_file=paths['loq_controller'])}
+    # Matched with the controller's publisher before this test's own command publisher
+    # exists: a publisher of the same node matches at once and would satisfy this wait,
+    # and the controller's first commands were then lost to the collector (its late
+    # match: 29 and 104 of 300 missing in 2 of 20 runs under a CPU-bound load).
+    test_node.wait_for_match(commands, timeout=30.0)
     topics = {'/joint_states': JointState, '/sernn/weights': Float64MultiArray,
-              '/loq_controller/reference': JointState,
               '/effort_controller/commands': Float64MultiArray}
     publishers = {topic: test_node.publisher(topic, msg_type, depth=1000)
                   for topic, msg_type in topics.items()}
     # the identifier reads the reference transient-local (a volatile writer does not match)
     publishers['/loq_controller/reference'] = test_node.node.create_publisher(
         JointState, '/loq_controller/reference', REFERENCE_QOS)
-    nodes = {'sernn_ident': launch('sernn_ident', 'sernn_ident',
-                                   params_file=paths['sernn_ident']),
-             'loq_controller': launch('loq_controller', 'loq_controller',
-                                      params_file=paths['loq_controller'])}
-    test_node.wait_for_match(commands, timeout=30.0)
     sim = launch('puma_sim', 'puma_sim', params_file=paths['puma_sim'])
     nodes['puma_sim'] = sim
     for topic, publisher in publishers.items():
@@ -217,10 +234,6 @@ def expected_counts(injected, stats):
     return expected
 
 
-@pytest.mark.skipif(
-    os.environ.get('SERNN_FUZZ') != '1',
-    reason='opt-in (SERNN_FUZZ=1): under a CPU-bound load it fails about 3 runs in 20 '
-           '(fewer distinct commands collected than samples run; issue 10, open)')
 @pytest.mark.parametrize('repeat', range(REPEAT))
 def test_fuzzed_loop_survives_counts_everything_and_is_not_steered(
         launch, test_node, tmp_path, repeat):
@@ -229,7 +242,8 @@ def test_fuzzed_loop_survives_counts_everything_and_is_not_steered(
     expected_torques = run(scenario).log['u']
     torques, injected, stats = run_fuzzed(launch, test_node, scenario, tmp_path, seed)
     samples = expected_torques.shape[0]
-    np.testing.assert_array_equal(torques[:samples], expected_torques)
+    np.testing.assert_array_equal(torques[:samples], expected_torques,
+                                  err_msg=f'counts of the nodes: {stats}')
     # Every injected message counted under its cause(s), by each of its receivers.  The
     # stamp causes also count the sim's own resends of a state (resent_states) and the
     # controller's resends of a command answering a resent or duplicated state.
