@@ -152,7 +152,7 @@ def _raise_wall_bounds(paths, seconds):
     for node, name in (('loq_controller', 'snapshot_timeout'),
                        ('sernn_ident', 'reference_timeout')):
         document = yaml.safe_load(paths[node].read_text())
-        document[node]['ros__parameters'][name] = float(seconds)
+        document['/**']['ros__parameters'][name] = float(seconds)
         paths[node].write_text(yaml.safe_dump(document))
 
 
