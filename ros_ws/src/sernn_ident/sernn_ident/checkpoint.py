@@ -49,8 +49,9 @@ class Checkpoint:
             for attr, value in saved.items():
                 if (isinstance(value, tuple) and value and all(
                         type(v) is np.ndarray for v in value)) or (
-                        isinstance(value, dict)
-                        and all(type(v) in _IMMUTABLE for v in value.values())):
+                        isinstance(value, dict) and all(
+                            type(v) in _IMMUTABLE or type(v) is np.ndarray
+                            for v in value.values())):
                     others.append(attr)                # copied by _refresh
                 elif isinstance(value, np.ndarray):
                     first = first_seen.get(id(value))
@@ -90,7 +91,8 @@ class Checkpoint:
                         return False
                 elif type(old) is dict:
                     if type(value) is not dict or any(
-                            type(v) not in _IMMUTABLE for v in value.values()):
+                            type(v) not in _IMMUTABLE and type(v) is not np.ndarray
+                            for v in value.values()):
                         return False
                 elif not (type(value) in _IMMUTABLE or attr in _SHARED or value is old):
                     return False
@@ -105,7 +107,8 @@ class Checkpoint:
                 if type(value) is tuple:
                     value = tuple(v.copy() for v in value)
                 elif type(value) is dict:
-                    value = dict(value)
+                    value = {k: v.copy() if type(v) is np.ndarray else v
+                             for k, v in value.items()}
                 saved[attr] = value
         return True
 
