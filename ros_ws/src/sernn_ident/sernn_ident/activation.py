@@ -66,7 +66,7 @@ class Activation:
         y = np.asarray(y, dtype=float)
         lim = (1.0 - self.clip_eps) * self.b
         outside = ~(np.abs(y) <= lim)          # also catches NaN
-        if np.any(outside):
+        if outside.any():
             if count:
                 self.clip_count += int(np.count_nonzero(outside))
             y = np.clip(np.nan_to_num(y, nan=0.0), -lim, lim)

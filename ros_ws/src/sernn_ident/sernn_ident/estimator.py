@@ -144,12 +144,15 @@ class LayerEstimator:
             The a priori errors ``e_j(k) = z_j(k) - x_j^T w_j(k-1)``.
         """
         cfg = self.cfg
-        X = np.broadcast_to(np.asarray(x, dtype=float), (self.L, self.n))
+        # X: (1, n) for a shared regressor (broadcast over the neurons), else (L, n)
+        X = np.asarray(x, dtype=float)
+        X = X.reshape(1, self.n) if X.ndim == 1 else X.reshape(self.L, self.n)
         z = np.asarray(z, dtype=float).reshape(self.L)
         if not self.adapting:
             # adaptation disabled: the a priori error only; W, P, Q, gamma, k stay
             e = z - np.einsum('li,li->l', X, self.W)
-            self.x_prev, self.z_prev = X.copy(), z.copy()
+            self._keep_regressor(X)
+            self.z_prev = z.copy()
             self.e_prior_prev = self.last_error = e
             return e
         self.k += 1
@@ -201,11 +204,17 @@ class LayerEstimator:
 
         # forgetting factor gamma(k), used by the next update
         self.gamma = self._next_forgetting(signal, avg)
-        self.x_prev = X.copy()
+        self._keep_regressor(X)
         self.z_prev = z.copy()
         self.e_prior_prev = e
         self.last_error = e
         return e
+
+    def _keep_regressor(self, X):
+        """``x_prev = X`` (L, n), written into the array kept from the last update."""
+        if self.x_prev is None or self.x_prev.shape != (self.L, self.n):
+            self.x_prev = np.empty((self.L, self.n))
+        self.x_prev[...] = X
 
     def _bound_trace(self, P):
         """Extension (off in the thesis presets): rescale P_j into [trace_min, trace_max]."""

@@ -100,7 +100,7 @@ def _as_vector(name, v, size):
     v = np.asarray(v, dtype=float).reshape(-1)
     if v.shape != (size,):
         raise ValueError(f'{name} must have {size} entries, got {v.shape[0]}')
-    if not np.all(np.isfinite(v)):
+    if not np.isfinite(v).all():
         raise ValueError(f'{name} must be finite, got {v.tolist()}')
     return v
 

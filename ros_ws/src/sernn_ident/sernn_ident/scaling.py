@@ -221,7 +221,7 @@ class ScaledIdentifier:
     def update(self, y, **extra):
         """y(k) in user units; ``extra`` (``y_nn``, ``y_des``: outputs) as the network's."""
         y = np.asarray(y, dtype=float).reshape(-1)
-        if y.shape != (self.P,) or not np.all(np.isfinite(y)):
+        if y.shape != (self.P,) or not np.isfinite(y).all():
             raise ValueError(f'y must have {self.P} finite entries, got {y.tolist()}')
         self.sample_count += 1
         if self.scaling is None:
@@ -246,7 +246,7 @@ class ScaledIdentifier:
         if first:
             self._y_taps = np.tile(ys, (self.order_y, 1))
         else:
-            self._y_taps = np.roll(self._y_taps, 1, axis=0)
+            self._y_taps[1:] = self._y_taps[:-1]      # shift the taps in place
             self._y_taps[0] = ys
 
     def _predict_scaled(self, u):
@@ -255,7 +255,7 @@ class ScaledIdentifier:
         if self._u_taps is None:
             self._u_taps = np.tile(us, (self.order_u, 1))
         else:
-            self._u_taps = np.roll(self._u_taps, 1, axis=0)
+            self._u_taps[1:] = self._u_taps[:-1]
             self._u_taps[0] = us
         x = np.concatenate([self._u_taps.ravel(), self._y_taps[1:].ravel()])
         return sc.unscale_y(self.net.predict(x))
@@ -263,7 +263,7 @@ class ScaledIdentifier:
     def predict(self, u):
         """u(k) in user units; returns yhat(k+1) in user units, shape (P,)."""
         u = np.asarray(u, dtype=float).reshape(-1)
-        if u.shape != (self.M,) or not np.all(np.isfinite(u)):
+        if u.shape != (self.M,) or not np.isfinite(u).all():
             raise ValueError(f'u must have {self.M} finite entries, got {u.tolist()}')
         if self._y is None:
             raise ValueError('predict(u) before the first update(y)')
