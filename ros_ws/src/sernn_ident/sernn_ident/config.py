@@ -59,6 +59,8 @@ OPTIONS = (
     S('scaling_warmup', 'int', None, 'auto: samples of the warm-up window', low=1),
     S('order_y', 'int', None, 'tapped output delays n_y', low=1),
     S('order_u', 'int', None, 'tapped input delays n_u', low=1),
+    S('kernel', 'string', None, 'layer update arithmetic: numpy or compiled numba',
+      choices=('numpy', 'numba')),
 )
 #: Per-channel ranges ``[[lo, hi], ...]`` (checked apart: not a table kind).
 RANGE_OPTIONS = ('output_range', 'input_range')
@@ -139,6 +141,10 @@ class IdentifierConfig:
     order_y, order_u : int
         *Extension*: tapped delays at the network input: ``n_y`` outputs
         y(k)..y(k-n_y+1) and ``n_u`` inputs u(k)..u(k-n_u+1) (thesis: 1, 1).
+    kernel : str
+        Arithmetic of the layer update (not a model option): ``numpy`` (the
+        reference) or ``numba`` (:mod:`sernn_ident.rls_kernel`, compiled; equal
+        to numpy within rounding, needs numba).
     """
 
     network: str = 'two_layer'
@@ -172,6 +178,7 @@ class IdentifierConfig:
     scaling_warmup: int = 100
     order_y: int = 1
     order_u: int = 1
+    kernel: str = 'numpy'
 
     def __post_init__(self):
         self.validate()

@@ -34,6 +34,20 @@ import numpy as np
 from sernn_ident.forgetting import averaged_variable, cauchy_forgetting, cauchy_variable
 
 
+_NUMBA_UPDATE = []
+
+
+def _numba_update():
+    """:func:`sernn_ident.rls_kernel.rls_update`; ValueError without numba."""
+    if not _NUMBA_UPDATE:
+        from sernn_ident import rls_kernel
+        if not rls_kernel.available():
+            raise ValueError("kernel='numba' needs the numba package (pip install numba); "
+                             "kernel='numpy' needs nothing more")
+        _NUMBA_UPDATE.append(rls_kernel.rls_update)
+    return _NUMBA_UPDATE[0]
+
+
 class LayerEstimator:
     """SRLS / MRLS estimators of the ``L`` neurons of one layer.
 
@@ -70,6 +84,8 @@ class LayerEstimator:
         self.avg_prev = None             # (s, u) at k-1 for eq. 7.6
         self.last_error = np.zeros(self.L)
         self.adapting = True             # False: updates leave W, P, Q, gamma as they are
+        if config.kernel == 'numba':
+            _numba_update()              # fails here, not at the first update, without numba
 
     # -- state ---------------------------------------------------------------
     _FIELDS = ('W', 'P', 'Q', 'gamma', 'k', 'P_seed', 'Q_seed', 'reset_count', 'x_prev', 'z_prev',
@@ -170,6 +186,43 @@ class LayerEstimator:
             elif cfg.mrls_q_reset == 'zero':
                 self.Q = np.zeros_like(self.Q)
 
+        e_prev = None
+        if cfg.estimator == 'mrls':
+            if self.x_prev is None:
+                e_prev = np.zeros(self.L)
+            elif cfg.mrls_error == 'posterior':
+                # eq. 5.19: e_prev = z(k-1) - x(k-2)^T w(k-1)
+                e_prev = self.z_prev - np.einsum('li,li->l', self.x_prev, self.W)
+            else:
+                # eq. 5.26: e_prev = z(k-1) - x(k-2)^T w(k-2), the previous a priori error
+                e_prev = self.e_prior_prev
+        if cfg.kernel == 'numba':
+            lo, hi = cfg.trace_min, cfg.trace_max
+            P_new, e, self.W, Q = _numba_update()(
+                P_prev, X, z, self.W, gamma, self.Q,
+                self.e_prior_prev if e_prev is None else e_prev, e_prev is not None,
+                float(cfg.mrls_scale), -1.0 if lo is None else float(lo),
+                -1.0 if hi is None else float(hi))
+            if e_prev is not None:
+                self.Q = Q
+        else:
+            P_new, e = self._update_numpy(P_prev, X, z, gamma, e_prev)
+        self.P = P_new
+        if r > 0 and k == r:
+            self.P_seed = P_new.copy()              # P_seed = P(r), taken once
+            self.Q_seed = self.Q.copy()
+
+        # forgetting factor gamma(k), used by the next update
+        self.gamma = self._next_forgetting(signal, avg)
+        self._keep_regressor(X)
+        self.z_prev = z.copy()
+        self.e_prior_prev = e
+        self.last_error = e
+        return e
+
+    def _update_numpy(self, P_prev, X, z, gamma, e_prev):
+        """The numpy arithmetic of :meth:`update`: sets W (and Q for MRLS); returns P(k), e(k)."""
+        cfg = self.cfg
         # eq. 5.5: P(k) = [P - P x x^T P / (gamma + x^T P x)] / gamma
         Px = np.matmul(P_prev, X[:, :, None])[:, :, 0]               # (L, n)
         denom = gamma + np.einsum('li,li->l', X, Px)                  # (L,)
@@ -183,32 +236,13 @@ class LayerEstimator:
         e = z - np.einsum('li,li->l', X, self.W)
         # eq. 5.4: w(k) = w(k-1) + P(k) x e(k)
         step = X * e[:, None]
-        if cfg.estimator == 'mrls':
-            if self.x_prev is None:
-                e_prev = np.zeros(self.L)
-            elif cfg.mrls_error == 'posterior':
-                # eq. 5.19: e_prev = z(k-1) - x(k-2)^T w(k-1)
-                e_prev = self.z_prev - np.einsum('li,li->l', self.x_prev, self.W)
-            else:
-                # eq. 5.26: e_prev = z(k-1) - x(k-2)^T w(k-2), the previous a priori error
-                e_prev = self.e_prior_prev
+        if e_prev is not None:
             # eq. 5.26: + P(k) gamma(k-1) Q(k-1) e_prev
             step = step + cfg.mrls_scale * (gamma[:, None] * self.Q) * e_prev[:, None]
             # eq. 5.27: Q(k) = gamma(k-1) Q(k-1) + x(k-1)
             self.Q = gamma[:, None] * self.Q + X
         self.W = self.W + np.matmul(P_new, step[:, :, None])[:, :, 0]
-        self.P = P_new
-        if r > 0 and k == r:
-            self.P_seed = P_new.copy()              # P_seed = P(r), taken once
-            self.Q_seed = self.Q.copy()
-
-        # forgetting factor gamma(k), used by the next update
-        self.gamma = self._next_forgetting(signal, avg)
-        self._keep_regressor(X)
-        self.z_prev = z.copy()
-        self.e_prior_prev = e
-        self.last_error = e
-        return e
+        return P_new, e
 
     def _keep_regressor(self, X):
         """``x_prev = X`` (L, n), written into the array kept from the last update."""
