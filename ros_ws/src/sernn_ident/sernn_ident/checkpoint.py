@@ -67,50 +67,43 @@ class Checkpoint:
         return plan
 
     def _refresh(self):
-        """Save along the last walk's plan; False (nothing changed) if the state's
+        """Save along the last walk's plan, in one pass; False if the state's
         structure differs from it (an attribute added, an array resized or
-        re-aliased, ...)."""
+        re-aliased, ...): the caller then walks afresh, which overwrites what
+        this pass had copied so far."""
         ids = set()
+        ndarray, immutable, copyto = np.ndarray, _IMMUTABLE, np.copyto
         for state, saved, arrays, others in self._plan:
             if len(state) != len(saved):
                 return False
             for attr, buffer, first in arrays:
                 value = state.get(attr)
-                if type(value) is not np.ndarray or value.shape != buffer.shape \
+                if type(value) is not ndarray or value.shape != buffer.shape \
                         or value.dtype != buffer.dtype:
                     return False
                 if first is None:
                     ids.add(id(value))
+                    copyto(buffer, value)
                 elif value is not first[0][first[1]]:
                     return False
             for attr in others:
                 value, old = state.get(attr), saved[attr]
                 if type(old) is tuple:
                     if type(value) is not tuple or len(value) != len(old) or any(
-                            type(v) is not np.ndarray for v in value):
+                            type(v) is not ndarray for v in value):
                         return False
+                    value = tuple(v.copy() for v in value)
                 elif type(old) is dict:
                     if type(value) is not dict or any(
-                            type(v) not in _IMMUTABLE and type(v) is not np.ndarray
+                            type(v) not in immutable and type(v) is not ndarray
                             for v in value.values()):
                         return False
-                elif not (type(value) in _IMMUTABLE or attr in _SHARED or value is old):
-                    return False
-        if len(ids) != self._unique_arrays:
-            return False                               # two names now share an array
-        for state, saved, arrays, others in self._plan:
-            for attr, buffer, first in arrays:
-                if first is None:
-                    np.copyto(buffer, state[attr])
-            for attr in others:
-                value = state[attr]
-                if type(value) is tuple:
-                    value = tuple(v.copy() for v in value)
-                elif type(value) is dict:
-                    value = {k: v.copy() if type(v) is np.ndarray else v
+                    value = {k: v.copy() if type(v) is ndarray else v
                              for k, v in value.items()}
+                elif not (type(value) in immutable or attr in _SHARED or value is old):
+                    return False
                 saved[attr] = value
-        return True
+        return len(ids) == self._unique_arrays     # else two names now share an array
 
     def _walk(self, obj, arrays):
         if id(obj) in self._objects:
