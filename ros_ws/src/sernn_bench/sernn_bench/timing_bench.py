@@ -11,6 +11,8 @@ step k in turn, so that load on the machine falls on all rows alike):
 * the node's guarded step (:class:`sernn_ident.guarded_step.GuardedIdentifier`
   of the ``thesis_7_4_2`` identifier, as the node and the in-process loop
   build it), alone and with the snapshot the node publishes every sample;
+* with numba installed, the single layer and the guarded step with the
+  identifier option ``kernel: numba`` (:mod:`sernn_ident.rls_kernel`);
 * baselines of the single-layer size: padasip's ``FilterRLS`` (three 9-weight
   filters, ``predict`` + ``adapt`` each; the column says skipped, with the
   reason, without padasip: ``requirements/bench-timing.txt``) and
@@ -91,14 +93,20 @@ def cases(steps, seed=0):
     from sernn_ident.guarded_step import GuardedIdentifier
     from sernn_ident.network import build_network
 
+    from sernn_ident.rls_kernel import available as numba_available
+
     rng = np.random.default_rng(seed)
     rows = []
-    for name, preset, network, P in (
-            ('single layer P=3 M=3 (net.step)', 'recommended', 'single_layer', 3),
-            ('two-layer plant 5 (P=2 M=2 N=2), proposed', 'thesis_proposed', 'two_layer', 2),
-            ('two-layer plant 5 (P=2 M=2 N=2), recommended', 'recommended', None, 2),
-            ('conventional plant 5 (P=2 M=2 N=2)', 'thesis_conventional', None, 2)):
-        cfg = load_preset(preset)
+    numba = ('numba',) if numba_available() else ()
+    for name, preset, network, P, kernel in (
+            ('single layer P=3 M=3 (net.step)', 'recommended', 'single_layer', 3, 'numpy'),
+            *[('single layer P=3 M=3 (net.step), kernel numba', 'recommended', 'single_layer',
+               3, k) for k in numba],
+            ('two-layer plant 5 (P=2 M=2 N=2), proposed', 'thesis_proposed', 'two_layer', 2,
+             'numpy'),
+            ('two-layer plant 5 (P=2 M=2 N=2), recommended', 'recommended', None, 2, 'numpy'),
+            ('conventional plant 5 (P=2 M=2 N=2)', 'thesis_conventional', None, 2, 'numpy')):
+        cfg = load_preset(preset).replace(kernel=kernel)
         if network:
             cfg = cfg.replace(network=network)
         net = build_network(P, P, cfg, np.random.default_rng(1))
@@ -107,9 +115,13 @@ def cases(steps, seed=0):
     scenario = load_scenario('thesis_7_4_2')
     ident = scenario.identifier
     y, u = _signals(steps, 3, 3, rng)
-    for name, with_snapshot in (('node guarded step (thesis_7_4_2 identifier)', False),
-                                ('node guarded step + snapshot', True)):
-        guarded = GuardedIdentifier(build_identifier(scenario), ident['weight_limit'],
+    for name, with_snapshot, kernel in (
+            ('node guarded step (thesis_7_4_2 identifier)', False, 'numpy'),
+            ('node guarded step + snapshot', True, 'numpy'),
+            *[('node guarded step + snapshot, kernel numba', True, k) for k in numba]):
+        changed = scenario.with_changes(identifier=dict(
+            overrides=dict(ident['overrides'], kernel=kernel)))
+        guarded = GuardedIdentifier(build_identifier(changed), ident['weight_limit'],
                                     ident['covariance_trace_limit'])
 
         def step(k, guarded=guarded, with_snapshot=with_snapshot, y=y, u=u):
