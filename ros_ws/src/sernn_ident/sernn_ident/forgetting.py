@@ -91,9 +91,10 @@ def cauchy_forgetting(x, c=5.0, gamma_min=0.7):
     -------
     numpy.ndarray, shape (L,), in ``[gamma_min, 1]``
     """
-    x = np.asarray(x, dtype=float)
+    # |x| capped at 1e154 so that x^2 cannot overflow: beyond it gamma < 1e-300 < gamma_min
+    # either way, and below it |x| |x| = x x exactly (no np.errstate needed per step)
+    x = np.minimum(np.abs(np.asarray(x, dtype=float)), 1e154)
     # gamma_j(k) = c / (c + x_j(k)^2), forced to gamma_min below it
-    with np.errstate(over='ignore'):
-        gamma = c / (c + x * x)
+    gamma = c / (c + x * x)
     gamma = np.where(np.isfinite(gamma), gamma, gamma_min)
     return np.maximum(gamma_min, gamma)
