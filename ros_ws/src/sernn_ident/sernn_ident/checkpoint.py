@@ -4,8 +4,9 @@
 objects it holds: layers, estimators, activation) and copies every numpy
 array into a buffer kept from the last save (``np.copyto``: no allocation
 while the shapes stay), other values by reference (ints, floats, strings,
-``None`` and tuples are immutable).  Configuration objects (``cfg``) are
-shared, never copied.  :meth:`Checkpoint.restore` puts exactly the saved
+``None`` and tuples are immutable).  Configuration objects (``cfg``) and a
+network's ``_initial_weights`` (set once, then only read) are shared, never
+copied.  :meth:`Checkpoint.restore` puts exactly the saved
 state back (arrays copied out of the buffers, aliasing kept), so that a
 restored network continues bit for bit as the saved one would have: the
 result of ``state_dict`` / ``load_state_dict`` without a deep copy per save.
@@ -15,7 +16,9 @@ of the arrays and values) and only walks again when the structure changed.
 
 import numpy as np
 
-_SHARED = ('cfg',)
+#: Shared, never copied: configurations and the networks' initial weights (set once at
+#: construction, only read afterwards: by ``reset``).
+_SHARED = ('cfg', '_initial_weights')
 _IMMUTABLE = (int, float, bool, str, type(None), np.float64, np.int64)
 
 
@@ -88,7 +91,9 @@ class Checkpoint:
                     return False
             for attr in others:
                 value, old = state.get(attr), saved[attr]
-                if type(old) is tuple:
+                if attr in _SHARED:
+                    pass
+                elif type(old) is tuple:
                     if type(value) is not tuple or len(value) != len(old) or any(
                             type(v) is not ndarray for v in value):
                         return False
@@ -100,7 +105,7 @@ class Checkpoint:
                         return False
                     value = {k: v.copy() if type(v) is ndarray else v
                              for k, v in value.items()}
-                elif not (type(value) in immutable or attr in _SHARED or value is old):
+                elif not (type(value) in immutable or value is old):
                     return False
                 saved[attr] = value
         return len(ids) == self._unique_arrays     # else two names now share an array
