@@ -96,5 +96,5 @@ def cauchy_forgetting(x, c=5.0, gamma_min=0.7):
     x = np.minimum(np.abs(np.asarray(x, dtype=float)), 1e154)
     # gamma_j(k) = c / (c + x_j(k)^2), forced to gamma_min below it
     gamma = c / (c + x * x)
-    gamma = np.where(np.isfinite(gamma), gamma, gamma_min)
-    return np.maximum(gamma_min, gamma)
+    # gamma is in [0, 1] or NaN (x NaN); fmax takes gamma_min for NaN
+    return np.fmax(gamma_min, gamma)
