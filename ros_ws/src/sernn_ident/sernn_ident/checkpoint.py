@@ -4,8 +4,9 @@
 objects it holds: layers, estimators, activation) and copies every numpy
 array into a buffer kept from the last save (``np.copyto``: no allocation
 while the shapes stay), other values by reference (ints, floats, strings,
-``None`` and tuples are immutable).  Configuration objects (``cfg``) are
-shared, never copied.  :meth:`Checkpoint.restore` puts exactly the saved
+``None`` and tuples are immutable).  Configuration objects (``cfg``) and a
+network's ``_initial_weights`` (set once, then only read) are shared, never
+copied.  :meth:`Checkpoint.restore` puts exactly the saved
 state back (arrays copied out of the buffers, aliasing kept), so that a
 restored network continues bit for bit as the saved one would have: the
 result of ``state_dict`` / ``load_state_dict`` without a deep copy per save.
@@ -15,7 +16,9 @@ of the arrays and values) and only walks again when the structure changed.
 
 import numpy as np
 
-_SHARED = ('cfg',)
+#: Shared, never copied: configurations and the networks' initial weights (set once at
+#: construction, only read afterwards: by ``reset``).
+_SHARED = ('cfg', '_initial_weights')
 _IMMUTABLE = (int, float, bool, str, type(None), np.float64, np.int64)
 
 
@@ -49,8 +52,9 @@ class Checkpoint:
             for attr, value in saved.items():
                 if (isinstance(value, tuple) and value and all(
                         type(v) is np.ndarray for v in value)) or (
-                        isinstance(value, dict)
-                        and all(type(v) in _IMMUTABLE for v in value.values())):
+                        isinstance(value, dict) and all(
+                            type(v) in _IMMUTABLE or type(v) is np.ndarray
+                            for v in value.values())):
                     others.append(attr)                # copied by _refresh
                 elif isinstance(value, np.ndarray):
                     first = first_seen.get(id(value))
@@ -66,48 +70,45 @@ class Checkpoint:
         return plan
 
     def _refresh(self):
-        """Save along the last walk's plan; False (nothing changed) if the state's
+        """Save along the last walk's plan, in one pass; False if the state's
         structure differs from it (an attribute added, an array resized or
-        re-aliased, ...)."""
+        re-aliased, ...): the caller then walks afresh, which overwrites what
+        this pass had copied so far."""
         ids = set()
+        ndarray, immutable, copyto = np.ndarray, _IMMUTABLE, np.copyto
         for state, saved, arrays, others in self._plan:
             if len(state) != len(saved):
                 return False
             for attr, buffer, first in arrays:
                 value = state.get(attr)
-                if type(value) is not np.ndarray or value.shape != buffer.shape \
+                if type(value) is not ndarray or value.shape != buffer.shape \
                         or value.dtype != buffer.dtype:
                     return False
                 if first is None:
                     ids.add(id(value))
+                    copyto(buffer, value)
                 elif value is not first[0][first[1]]:
                     return False
             for attr in others:
                 value, old = state.get(attr), saved[attr]
-                if type(old) is tuple:
+                if attr in _SHARED:
+                    pass
+                elif type(old) is tuple:
                     if type(value) is not tuple or len(value) != len(old) or any(
-                            type(v) is not np.ndarray for v in value):
+                            type(v) is not ndarray for v in value):
                         return False
+                    value = tuple(v.copy() for v in value)
                 elif type(old) is dict:
                     if type(value) is not dict or any(
-                            type(v) not in _IMMUTABLE for v in value.values()):
+                            type(v) not in immutable and type(v) is not ndarray
+                            for v in value.values()):
                         return False
-                elif not (type(value) in _IMMUTABLE or attr in _SHARED or value is old):
+                    value = {k: v.copy() if type(v) is ndarray else v
+                             for k, v in value.items()}
+                elif not (type(value) in immutable or value is old):
                     return False
-        if len(ids) != self._unique_arrays:
-            return False                               # two names now share an array
-        for state, saved, arrays, others in self._plan:
-            for attr, buffer, first in arrays:
-                if first is None:
-                    np.copyto(buffer, state[attr])
-            for attr in others:
-                value = state[attr]
-                if type(value) is tuple:
-                    value = tuple(v.copy() for v in value)
-                elif type(value) is dict:
-                    value = dict(value)
                 saved[attr] = value
-        return True
+        return len(ids) == self._unique_arrays     # else two names now share an array
 
     def _walk(self, obj, arrays):
         if id(obj) in self._objects:
