@@ -42,8 +42,8 @@ def _numba_update():
     if not _NUMBA_UPDATE:
         from sernn_ident import rls_kernel
         if not rls_kernel.available():
-            raise ValueError("kernel='numba' needs the numba package (pip install numba); "
-                             "kernel='numpy' needs nothing more")
+            raise ValueError("kernel='numba' needs the numba package (pip install -r "
+                             "requirements/kernel.txt); kernel='numpy' needs nothing more")
         _NUMBA_UPDATE.append(rls_kernel.rls_update)
     return _NUMBA_UPDATE[0]
 
