@@ -20,6 +20,7 @@ Example
 
 from collections import namedtuple
 from pathlib import Path
+import sys
 
 from mcap.exceptions import EndOfFile, InvalidMagic, McapError
 from mcap.records import Channel, Chunk, Footer, Header, Message, Schema, Statistics
@@ -344,14 +345,36 @@ def _info_record(info, record, schemas, channels, file_path):
 
 
 def main(argv=None):
-    """``bag_reader PATH``: print :func:`bag_info` as YAML."""
+    """``bag_reader PATH [--namespace NS]``: print :func:`bag_info` as YAML.
+
+    ``loop_namespaces`` lists the namespaces of the bag's loops; with
+    ``--namespace NS`` only that loop's topics (and those of no loop, such as
+    ``/diagnostics``) are listed; without it, a bag of one loop outside the root
+    is said to be so on stderr.
+    """
+    from sernn_experiment.bag_namespace import (choose_namespace, loop_namespaces,
+                                                relative_name)
     from sernn_experiment.cli_errors import CommandParser
     parser = CommandParser(prog='sernn-experiment info',
                            description='Summarise a rosbag2 MCAP bag.')
     parser.add_argument('path', help='bag directory or .mcap file')
+    parser.add_argument('--namespace', metavar='NS',
+                        help="list only the topics of the loop in this namespace (and those "
+                        "of no loop)")
     args = parser.parse_args(argv)
     info = bag_info(args.path)
     info.pop('metadata_yaml')
+    found = loop_namespaces(info['topics'])
+    info['loop_namespaces'] = found
+    if args.namespace is not None:
+        namespace, _ = choose_namespace(info['topics'], args.namespace, args.path)
+        info['topics'] = {
+            t: v for t, v in info['topics'].items()
+            if relative_name(t, namespace) is not None
+            or not any(relative_name(t, ns) is not None for ns in found)}
+    elif len(found) == 1 and found[0] != '/':
+        print(f'sernn-experiment info: the loop of namespace {found[0]} (the bag\'s only '
+              'loop)', file=sys.stderr)
     for topic in info['topics'].values():
         topic.pop('definition')
     print(yaml.safe_dump(info, sort_keys=False))

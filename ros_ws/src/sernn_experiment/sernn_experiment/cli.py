@@ -3,11 +3,17 @@
 Subcommands::
 
     sernn-experiment record -o BAG_DIR TOPIC [TOPIC ...] [options]   (= sernn_recorder)
-    sernn-experiment replay BAG [--rate R | --lockstep] [options]    (= sernn_replay)
-    sernn-experiment info BAG                                         (topics, counts, schemas)
+    sernn-experiment replay BAG [--rate R | --lockstep] [--namespace NS] [--to-namespace NS]
+                                  [options]                                     (= sernn_replay)
+    sernn-experiment info BAG [--namespace NS]                        (topics, counts, schemas)
     sernn-experiment run SCENARIO [--out DIR] [--seed N] [--duration S] [--force]
                                   (the closed-loop experiment over DDS, recorded, with report)
-    sernn-experiment report BAG [--out DIR]       (metrics, plots, report.md from a bag alone)
+    sernn-experiment report BAG [--out DIR] [--namespace NS]
+                                  (metrics, plots, report.md from a bag alone)
+
+A bag recorded under a namespace (``/arm1/joint_states``, ...) is read with
+``--namespace /arm1``, or without it where the bag holds that one loop (said
+on the console); a bag of several loops needs ``--namespace`` (report).
     sernn-experiment sweep [--seeds N] [--quick] [--out DIR] ...  (in-process chapter-7 sweep)
     sernn-experiment recover BAG NEW_BAG_DIR        (a killed recorder's bag -> a complete bag)
 

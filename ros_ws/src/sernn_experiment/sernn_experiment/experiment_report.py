@@ -2,7 +2,8 @@
 
 :func:`load_run` turns the recorded topics into per-sample arrays (the same
 ``log`` layout as :mod:`sernn_experiment.closed_loop`), aligned on the
-``/puma/ground_truth`` stamps; :func:`summarize` computes the metrics of
+``/puma/ground_truth`` stamps (of the loop in the namespace given or
+detected, :mod:`sernn_experiment.bag_namespace`); :func:`summarize` computes the metrics of
 :mod:`sernn_experiment.metrics` plus per-joint RMS errors;
 :func:`write_plots` and :func:`write_report` make the PNGs and the Markdown.
 The scenario (for the torque limits and the payload time) is read from the
@@ -22,6 +23,7 @@ import warnings
 import numpy as np
 import yaml
 
+from sernn_experiment.bag_namespace import choose_namespace, loop_topic, relative_name
 from sernn_experiment.bag_reader import bag_info, read_messages, read_metadata_yaml
 from sernn_experiment.metrics import compute_metrics
 from sernn_ident import strict_json
@@ -33,8 +35,9 @@ def _stamp_ns(msg):
     return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
 
 
-def load_run(bag):
-    """Per-sample arrays of a recorded run.
+def load_run(bag, namespace='/'):
+    """Per-sample arrays of the run recorded under ``namespace`` (topics named below
+    as in the root namespace).
 
     Returns
     -------
@@ -43,15 +46,19 @@ def load_run(bag):
         ``applied`` (/joint_states), ``Y`` (controller's integrated position),
         ``u`` (command), ``q_d``, ``qd_d`` (reference), ``E_o``, ``yhat``,
         ``gamma``, ``trace`` (identifier), each (K, P), NaN where a topic had
-        no message for a sample; ``counts``: messages per topic.
+        no message for a sample; ``counts``: messages per topic of the bag
+        (recorded names).
     """
-    by_topic = {}
+    by_topic, counts = {}, {}
     for record in read_messages(bag):
-        by_topic.setdefault(record.topic, []).append(record.message)
+        counts[record.topic] = counts.get(record.topic, 0) + 1
+        relative = relative_name(record.topic, namespace)
+        if relative is not None:
+            by_topic.setdefault('/' + relative, []).append(record.message)
     truth = by_topic.get('/puma/ground_truth', [])
     if not truth:
-        raise ValueError(f'{bag}: no /puma/ground_truth message; expected an experiment bag '
-                         '(as sernn-experiment run records it)')
+        raise ValueError(f"{bag}: no {loop_topic(namespace, 'puma/ground_truth')} message; "
+                         'expected an experiment bag (as sernn-experiment run records it)')
     stamps = np.array([_stamp_ns(m) for m in truth])
     order = np.argsort(stamps, kind='stable')
     stamps = stamps[order]
@@ -95,7 +102,7 @@ def load_run(bag):
                             ('trace', 'covariance_trace_output')):
             if block in snapshot.matrices and snapshot[block].size == P:
                 log[name][i] = snapshot[block].ravel()
-    log['counts'] = {topic: len(messages) for topic, messages in by_topic.items()}
+    log['counts'] = counts
     return log
 
 
@@ -251,6 +258,8 @@ def write_report(summary, plots, directory):
     if scenario.get('description'):
         lines += [str(scenario['description']), '']
     bag = summary.get('bag', {})
+    if bag.get('namespace', '/') != '/':
+        lines += [f"The loop of namespace `{bag['namespace']}` of the bag.", '']
     if not bag.get('scenario_stored', True):
         lines += ['No scenario is stored with the bag (custom_data of metadata.yaml): '
                   'default torque limits, no payload event.', '']
@@ -298,20 +307,27 @@ def _num(value, fmt):
     return 'n/a' if value is None else format(value, fmt)
 
 
-def report_from_bag(bag, directory=None, published=None):
-    """Recompute metrics, plots and report of a recorded experiment; return the summary."""
+def report_from_bag(bag, directory=None, published=None, namespace=None):
+    """Recompute metrics, plots and report of a recorded experiment; return the summary.
+
+    ``namespace``: the loop to report (default: the bag's only loop, see
+    :func:`~sernn_experiment.bag_namespace.choose_namespace`);
+    ``summary['bag']`` has ``namespace`` and ``namespace_detected``.
+    """
     bag = Path(bag)
     directory = Path(directory) if directory else bag.parent
     stored = scenario_of(bag)
     scenario = stored or {}
     info = bag_info(bag)
-    log = load_run(bag)
+    namespace, detected = choose_namespace(info['topics'], namespace, bag)
+    log = load_run(bag, namespace)
     complete = int(np.count_nonzero(~np.any(np.isnan(log['u']), axis=1)
                                     & ~np.any(np.isnan(log['Y']), axis=1)))
     if complete < 2:
         raise ValueError(
             f'{bag}: {complete} samples have a state estimate and a command '
-            '(/loq_controller/state_estimate) at a /puma/ground_truth stamp; expected at least 2')
+            f"({loop_topic(namespace, 'loq_controller/state_estimate')}) at a "
+            f"{loop_topic(namespace, 'puma/ground_truth')} stamp; expected at least 2")
     sim = scenario.get('sim') or {}
     torque_limit = sim.get('effort_limit')
     if not torque_limit:                 # the arm's own limits (URDF or built in)
@@ -328,7 +344,8 @@ def report_from_bag(bag, directory=None, published=None):
     summary['scenario']['name'] = summary['scenario']['name'] or bag.stem
     summary['bag'] = {'path': str(bag), 'truncated': bool(info['truncated']),
                       'has_summary': bool(info['has_summary']),
-                      'scenario_stored': stored is not None}
+                      'scenario_stored': stored is not None, 'namespace': namespace,
+                      'namespace_detected': detected}
     plots = write_plots(log, directory / 'plots', title=summary['scenario']['name'])
     write_report(summary, plots, directory)
     return summary
@@ -367,6 +384,9 @@ def main(argv=None):
     parser = CommandParser(prog='sernn-experiment report',
                            description='Metrics, plots and report.md from a bag.')
     parser.add_argument('bag')
+    parser.add_argument('--namespace', metavar='NS',
+                        help="the loop's namespace in the bag, e.g. /arm1 (default: the "
+                        "bag's only loop, detected)")
     parser.add_argument('--out', help='folder for summary.json, plots/, report.md '
                         "(default: the bag's parent folder)")
     args = parser.parse_args(argv)
@@ -375,7 +395,10 @@ def main(argv=None):
         raise ValueError(f'--out {out}: not a folder; expected a folder for summary.json, '
                          'plots/ and report.md')
     published = _previous_publication_counts(out)
-    summary = report_from_bag(args.bag, out, published=published)
+    summary = report_from_bag(args.bag, out, published=published, namespace=args.namespace)
+    if summary['bag']['namespace_detected']:
+        print(f"report: the loop of namespace {summary['bag']['namespace']} (the bag's only "
+              'loop; --namespace NS to name it)')
     strict_json.write(out / 'summary.json', summary)
     print(f'report: {out / "report.md"}\nsummary: {out / "summary.json"}')
     return 0

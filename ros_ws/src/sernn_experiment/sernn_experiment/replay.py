@@ -22,10 +22,18 @@ clock message carrying the message's recorded log time is published before
 each message.  ``'log_time'`` always does the latter (and skips a recorded
 ``/clock``), ``'none'`` publishes no clock.
 
+Namespaces (:mod:`sernn_experiment.bag_namespace`): by default every topic
+goes to its recorded name (a loop recorded under ``/arm1`` to
+``/arm1/joint_states``, ...). ``namespace='/arm1'`` replays only that loop's
+topics; ``to_namespace='/arm2'`` publishes the loop's topics (the one named,
+or the bag's only loop, detected) under ``/arm2`` instead. Where a loop is
+chosen, its clock is ``<namespace>/clock`` (as ``closed_loop.launch.py``
+remaps it), recorded or synthesized.
+
 Command line::
 
     sernn_replay BAG [--rate R | --lockstep] [--topics T ...] [--clock auto|log_time|none]
-        [--wait-for-subscribers SECONDS] [--ros-args ...]
+        [--namespace NS] [--to-namespace NS] [--wait-for-subscribers SECONDS] [--ros-args ...]
 """
 
 from pathlib import Path
@@ -41,6 +49,8 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.time import Time
 import yaml
 
+from sernn_experiment.bag_namespace import (choose_namespace, loop_topic,
+                                            normalize_namespace, relative_name)
 from sernn_experiment.bag_reader import bag_files, bag_info, read_messages
 from sernn_experiment.cli_errors import CommandParser, positive_float, run_command, split_debug
 from sernn_experiment.recorder_node import import_message_type
@@ -79,6 +89,11 @@ class BagPlayer(Node):
         Replay only these topics.
     clock : {'auto', 'log_time', 'none'}, optional
         See the module docstring.
+    namespace : str, optional
+        Replay only the loop recorded in this namespace.
+    to_namespace : str, optional
+        Publish the loop's topics under this namespace (the loop: ``namespace``,
+        or the bag's only loop).
     ack_timeout : float, optional
         Seconds to wait at the end until every subscriber acknowledged
         every message.
@@ -87,7 +102,8 @@ class BagPlayer(Node):
     """
 
     def __init__(self, path, rate=1.0, lockstep=False, topics=None, clock='auto',
-                 ack_timeout=10.0, node_name='sernn_replay', context=None):
+                 ack_timeout=10.0, node_name='sernn_replay', context=None, namespace=None,
+                 to_namespace=None):
         super().__init__(node_name, context=context, start_parameter_services=False)
         if not rate > 0:
             raise ValueError(f'rate must be > 0, got {rate!r}')
@@ -103,23 +119,38 @@ class BagPlayer(Node):
         if missing:
             raise ValueError(f'--topics {sorted(missing)}: not in the bag {path}; expected '
                              f"some of {', '.join(sorted(info['topics']))}")
+        self.namespace = self.detected = None
+        if namespace is not None or to_namespace is not None:
+            self.namespace, self.detected = choose_namespace(info['topics'], namespace, path)
+            wanted = {t for t in wanted if relative_name(t, self.namespace) is not None}
+            if not wanted:
+                raise ValueError(f'{path}: no topic of a loop to replay; expected a bag with '
+                                 f"{loop_topic(self.namespace, 'puma/ground_truth')}")
+        target = self.namespace if to_namespace is None else normalize_namespace(
+            to_namespace, '--to-namespace')
+        recorded_clock = CLOCK_TOPIC if self.namespace is None else loop_topic(
+            self.namespace, 'clock')
         self._synthesize_clock = clock == 'log_time' or (
-            clock == 'auto' and CLOCK_TOPIC not in info['topics'])
+            clock == 'auto' and recorded_clock not in info['topics'])
         if self._synthesize_clock or clock == 'none':
-            wanted.discard(CLOCK_TOPIC)
+            wanted.discard(recorded_clock)
         self.topics = sorted(wanted)
+        #: ``{recorded topic: published topic}``
+        self.published_as = {
+            t: t if target is None else loop_topic(target, relative_name(t, self.namespace))
+            for t in self.topics}
         self._topic_publishers = {}
         for topic in self.topics:
             entry = info['topics'][topic]
             self._topic_publishers[topic] = self.create_publisher(
-                import_message_type(entry['type']), topic,
+                import_message_type(entry['type']), self.published_as[topic],
                 _publisher_qos(entry['offered_qos_profiles'], self.lockstep))
         self._clock_publisher = None
         if self._synthesize_clock:
             from rosgraph_msgs.msg import Clock as ClockMessage
             self._clock_message = ClockMessage
             self._clock_publisher = self.create_publisher(
-                ClockMessage, CLOCK_TOPIC,
+                ClockMessage, CLOCK_TOPIC if target is None else loop_topic(target, 'clock'),
                 QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
                            history=(HistoryPolicy.KEEP_ALL if self.lockstep
                                     else HistoryPolicy.KEEP_LAST)))
@@ -194,6 +225,11 @@ def _parse_args(argv, prog='sernn_replay'):
                              'subscribers take them')
     parser.add_argument('--topics', nargs='+', help='replay only these topics')
     parser.add_argument('--clock', choices=('auto', 'log_time', 'none'), default='auto')
+    parser.add_argument('--namespace', metavar='NS',
+                        help="replay only the loop recorded in this namespace (e.g. /arm1)")
+    parser.add_argument('--to-namespace', metavar='NS',
+                        help="publish the loop's topics under NS (the loop: --namespace or "
+                        "the bag's only loop)")
     parser.add_argument('--wait-for-subscribers', type=float, default=0.0, metavar='SECONDS',
                         help='first wait up to SECONDS for a subscriber on every topic')
     parser.add_argument('--node-name', default='sernn_replay')
@@ -211,7 +247,11 @@ def play_command(argv):
     try:
         node = BagPlayer(options.bag, rate=options.rate, lockstep=options.lockstep,
                          topics=options.topics, clock=options.clock,
-                         node_name=options.node_name)
+                         node_name=options.node_name, namespace=options.namespace,
+                         to_namespace=options.to_namespace)
+        if node.detected:
+            print(f"sernn_replay: the loop of namespace {node.namespace} (the bag's only "
+                  'loop)', flush=True)
         if options.wait_for_subscribers > 0 and not node.wait_for_subscribers(
                 options.wait_for_subscribers):
             node.get_logger().error(
