@@ -604,12 +604,14 @@ class LoqController:
             self._to_identifier_units = (
                 (lambda u: u) if scales is None else
                 (lambda u, s=scales: (u - s.u_offset) / s.u_scale))
-        # v_d(k+1) = ginv(ydot_d(k+1))
-        v_d_next = act.ginv(qd_d_next)
         if cfg.position_observation == 'ginv':
-            # p = ginv(Y(k+1)), p_d = ginv(Y_d(k+1))                      (7.1)
-            p_next, p_d_next = act.ginv(Y_next), act.ginv(q_d_next)
+            # v_d(k+1) = ginv(ydot_d(k+1)); p = ginv(Y(k+1)), p_d = ginv(Y_d(k+1))   (7.1)
+            # (one elementwise call on the three stacked: the same numbers, a third the cost)
+            v_d_next, p_next, p_d_next = act.ginv(
+                np.concatenate((qd_d_next, Y_next, q_d_next))).reshape(3, n)
         else:
+            # v_d(k+1) = ginv(ydot_d(k+1))
+            v_d_next = act.ginv(qd_d_next)
             p_next, p_d_next = Y_next, q_d_next
         r = loq_target(A, C, E_m, ydot, v_d_next, p_next, p_d_next, self.rho)
         if any(b < 1.0 for b in cfg.velocity_approach):

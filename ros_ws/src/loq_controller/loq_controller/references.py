@@ -229,6 +229,7 @@ class Reference:
                 f'reference {name!r}: q0 has shape {self.q0.shape}, '
                 f'expected ({len(self.joints)},) (one per joint)')
         self.name = name
+        self._cache = {}      # t -> (q_d, qd_d) of the last few calls
 
     @classmethod
     def from_dict(cls, spec, q0):
@@ -251,9 +252,16 @@ class Reference:
         q_d : numpy.ndarray, shape (P,) [rad]
         qd_d : numpy.ndarray, shape (P,) [rad/s]
         """
-        values = [j(t) for j in self.joints]
-        return (self.q0 + np.array([v[0] for v in values]),
-                np.array([v[1] for v in values]))
+        cached = self._cache.get(t)
+        if cached is None:
+            values = [j(t) for j in self.joints]
+            cached = (self.q0 + np.array([v[0] for v in values]),
+                      np.array([v[1] for v in values]))
+            # a sample asks for t and t + Ts, the next one for t + Ts again
+            if len(self._cache) >= 4:
+                self._cache.clear()
+            self._cache[t] = cached
+        return cached[0].copy(), cached[1].copy()
 
     def sample(self, times):
         """q_d, qd_d at each of ``times``; arrays of shape (len(times), P)."""
