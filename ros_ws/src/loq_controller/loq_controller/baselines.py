@@ -56,9 +56,11 @@ class PDController:
         e = q_d - Y
         # I(k) = I(k-1) + e(k) Ts  (clamped so that |Ki I| <= integral_limit)
         self.integral += e * self.Ts
-        with np.errstate(divide='ignore', invalid='ignore'):
-            bound = np.where(self.ki > 0, self.integral_limit / self.ki, np.inf)
-        self.integral = np.clip(self.integral, -bound, bound)
+        # bound = integral_limit / ki where ki > 0, else inf (minimum/maximum: np.clip's
+        # numbers without its Python layers)
+        bound = np.divide(self.integral_limit, self.ki, out=np.full(self.ki.shape, np.inf),
+                          where=self.ki > 0)
+        self.integral = np.minimum(np.maximum(self.integral, -bound), bound)
         # tau = Kp e + Kd (qd_d - ydot) + Ki I
         return self.kp * e + self.kd * (qd_d - ydot) + self.ki * self.integral
 

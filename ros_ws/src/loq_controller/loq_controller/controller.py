@@ -468,13 +468,13 @@ class LoqController:
             info.update(phase=self.supervisor.phase, alpha=alpha)
             if not cfg.startup and not cfg.supervisor:
                 alpha = 1.0
-            if alpha <= 0.0 or not np.all(np.isfinite(u_loq)):
+            if alpha <= 0.0 or not np.isfinite(u_loq).all():
                 u = u_safe if (cfg.startup or cfg.supervisor) else np.zeros_like(u_safe)
             else:
                 # blended hand-over: u = (1 - alpha) u_safe + alpha U*
                 u = (1.0 - alpha) * u_safe + alpha * u_loq
             sigma = self._dither_sigma()
-            if np.any(sigma > 0.0) and (cfg.dither_time == 0.0 or t < cfg.dither_time):
+            if (sigma > 0.0).any() and (cfg.dither_time == 0.0 or t < cfg.dither_time):
                 # persistently exciting dither, N(0, sigma_d^2) per joint
                 self._dither = self._rng.standard_normal(cfg.n_joints) * sigma
                 u = u + self._dither
@@ -638,7 +638,7 @@ class LoqController:
     def _finish(self, u, rate_limit):
         """Non-finite guard, torque-rate limit (if ``rate_limit``), actuator clip."""
         cfg = self.cfg
-        if not np.all(np.isfinite(u)):
+        if not np.isfinite(u).all():
             self.nonfinite_count += 1
             u = np.where(np.isfinite(u), u, 0.0)
         if rate_limit and cfg.torque_rate_limit > 0.0 and self._k_expected > 1:
@@ -647,7 +647,7 @@ class LoqController:
             u = np.clip(u, self._u_prev - step, self._u_prev + step)
         if cfg.clip_torque:
             lim = np.asarray(cfg.torque_limit)
-            u = np.clip(u, -lim, lim)
+            u = np.minimum(np.maximum(u, -lim), lim)        # np.clip's numbers, less overhead
         self._u_prev = u.copy()
         if self.observer is not None and self._to_identifier_units is not None:
             self.observer.applied(self._to_identifier_units(u))

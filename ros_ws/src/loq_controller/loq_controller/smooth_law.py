@@ -115,7 +115,7 @@ class IdentifierObserver:
             yhat = self.activation.g(A1.T @ self._xhat + B1.T @ u1 + C1.T @ E1)
             xhat = yhat + self.gain * (ydot - yhat)
             innovation = xhat - yhat
-        if not np.all(np.isfinite(xhat)):
+        if not np.isfinite(xhat).all():
             xhat, innovation = ydot.copy(), np.asarray(E_o, dtype=float)
         self._xhat = xhat
         # copies: the weights of k must still be those of k at the next sample
@@ -127,7 +127,7 @@ class IdentifierObserver:
         """The command U(k) (identifier units) that goes with the last estimate."""
         if self._model is not None:
             self._model[4] = np.asarray(u, dtype=float)
-            if not np.all(np.isfinite(self._model[4])):
+            if not np.isfinite(self._model[4]).all():
                 self._model = None
 
     def reset(self):

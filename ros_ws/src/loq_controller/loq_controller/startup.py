@@ -26,6 +26,8 @@ The remaining measures act on the torque or on the law and live in
 dither.
 """
 
+import math
+
 import numpy as np
 
 STARTUP, BLEND, LOQ, FALLBACK = 'startup', 'blend', 'loq', 'fallback'
@@ -50,7 +52,9 @@ class ErrorMonitor:
     def update(self, e):
         """Add e(k) (shape (P,)); return the running RMS."""
         e = np.asarray(e, dtype=float)
-        value = float(np.mean(e * e)) if np.all(np.isfinite(e)) else np.inf
+        # (method calls and a float division: np.mean's numbers without its Python layers)
+        value = float(np.add.reduce(e * e, axis=None)) / e.size if np.isfinite(e).all() \
+            else np.inf
         if self.mean_square is None:
             self.mean_square = value
         else:
@@ -61,7 +65,7 @@ class ErrorMonitor:
     @property
     def rms(self):
         """Current running RMS (inf before the first sample)."""
-        return np.inf if self.mean_square is None else float(np.sqrt(self.mean_square))
+        return np.inf if self.mean_square is None else math.sqrt(self.mean_square)
 
 
 class Supervisor:
@@ -137,7 +141,7 @@ class Supervisor:
                 self._enter(BLEND, t)
         elif self.phase == FALLBACK:
             if t - self._phase_start >= cfg.supervisor_hold_time and self._healthy(t, 0.0) \
-                    and np.all(np.isfinite(u_loq)):
+                    and np.isfinite(u_loq).all():
                 self._enter(BLEND, t)
         if self.phase == BLEND:
             ramp = (t - self._phase_start) / cfg.blend_time if cfg.blend_time > 0 else 1.0
@@ -147,16 +151,16 @@ class Supervisor:
         if self.phase in (STARTUP, FALLBACK):
             self.alpha = 0.0
         elif self.phase == BLEND:
-            self.alpha = float(np.clip((t - self._phase_start) / cfg.blend_time, 0.0, 1.0))
+            self.alpha = min(max((t - self._phase_start) / cfg.blend_time, 0.0), 1.0)
         else:
             self.alpha = 1.0
         return self.alpha
 
     def _check(self, u_loq, position_error):
         cfg = self.cfg
-        if not np.all(np.isfinite(u_loq)):
+        if not np.isfinite(u_loq).all():
             return 'non-finite LOQ torque'
-        if np.any(np.abs(u_loq) > cfg.supervisor_torque_ratio * np.asarray(cfg.torque_limit)):
+        if (np.abs(u_loq) > cfg.supervisor_torque_ratio * np.asarray(cfg.torque_limit)).any():
             self._implausible += 1
         else:
             self._implausible = 0
@@ -165,6 +169,6 @@ class Supervisor:
             return 'LOQ torque beyond supervisor_torque_ratio x torque_limit'
         if self.monitor.rms > cfg.supervisor_error_threshold:
             return 'prediction error RMS above supervisor_error_threshold'
-        if np.max(np.abs(position_error)) > cfg.supervisor_position_error:
+        if np.abs(position_error).max() > cfg.supervisor_position_error:
             return 'position error above supervisor_position_error'
         return ''
