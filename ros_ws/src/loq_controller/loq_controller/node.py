@@ -41,6 +41,7 @@ already waiting, the command of the older one is not sent
 with the command sent last as the torque acting over k -> k+1.
 """
 
+import array
 import dataclasses
 import time
 from collections import OrderedDict
@@ -166,8 +167,8 @@ class LoqControllerNode(Node):
     def _publish_reference(self, k, stamp_ns):
         """reference(k) = q_d(k Ts), qd_d(k Ts), stamped ``stamp_ns``."""
         q_d, qd_d = self.reference(k * self.config.Ts)
-        msg = JointState(name=self.joint_names, position=[float(x) for x in q_d],
-                         velocity=[float(x) for x in qd_d])
+        msg = JointState(name=self.joint_names, position=array.array('d', q_d.tobytes()),
+                         velocity=array.array('d', qd_d.tobytes()))   # array('d'): not re-checked
         msg.header.stamp = ns_to_stamp(stamp_ns)
         self.counter.publish(self.reference_pub, msg)
 
@@ -318,8 +319,8 @@ class LoqControllerNode(Node):
         info = self.core.last
         self.counter.publish(self.estimate_pub, JointState(
             header=msg.header, name=self.joint_names,
-            position=[float(x) for x in info['Y']], velocity=[float(x) for x in y],
-            effort=[float(x) for x in u]))
+            position=array.array('d', info['Y'].tobytes()), velocity=array.array('d', y.tobytes()),
+            effort=array.array('d', u.tobytes())))
 
     def _send(self, u, command):
         self.u_sent = u

@@ -22,6 +22,8 @@ A command without the stamp label is *unstamped*: the simulator does not
 step on it (see ``puma_sim.node``).
 """
 
+import array
+
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
 STAMP_PREFIX = 'stamp_ns='
@@ -30,7 +32,8 @@ SOURCE_PREFIX = 'source='
 
 def encode_command(torques, stamp_ns, source):
     """The command answering the state stamped ``stamp_ns``, sent by ``source``."""
-    data = [float(x) for x in torques]
+    # array('d'): the message takes it as it is (a list is type-checked value by value)
+    data = array.array('d', [float(x) for x in torques])
     msg = Float64MultiArray(data=data)
     msg.layout.dim = [
         MultiArrayDimension(label='torque', size=len(data), stride=len(data)),

@@ -86,10 +86,10 @@ def joint_state_problem(msg, joint_names, bounds, required=('velocity',)):
             continue
         if values.size != n:
             return f'size_{field}'
-        if not np.all(np.isfinite(values)):
+        if not np.isfinite(values).all():
             return 'non_finite'
         bound = bounds.get(field)
-        if bound is not None and np.max(np.abs(values)) > bound * (1 + BOUND_SLACK):
+        if bound is not None and np.abs(values).max() > bound * (1 + BOUND_SLACK):
             return f'bound_{field}'
     return None
 
@@ -103,9 +103,9 @@ def command_problem(data, n, torque_limit, plausible_ratio):
     values = _array(data)
     if values is None or values.size != n:
         return 'size'
-    if not np.all(np.isfinite(values)):
+    if not np.isfinite(values).all():
         return 'non_finite'
-    if np.any(np.abs(values) > plausible_ratio * np.asarray(torque_limit, dtype=float)):
+    if (np.abs(values) > plausible_ratio * np.asarray(torque_limit, dtype=float)).any():
         return 'bound'
     return None
 
@@ -137,7 +137,7 @@ def snapshot_problem(msg, n_outputs, n_inputs, weight_bound=None):
         if snapshot[name].shape != (sizes[rows], sizes[cols]):
             return None, 'block_shape'
         if weight_bound is not None and name != 'E_o' \
-                and np.max(np.abs(snapshot[name])) > weight_bound:
+                and np.abs(snapshot[name]).max() > weight_bound:
             return None, 'bound_weights'
     problem = scales_problem(snapshot.matrices, n_outputs, n_inputs)
     return (None, problem) if problem else (snapshot, None)

@@ -33,6 +33,7 @@ stays in the user's units. Read them with
 All integers in the header are exact in float64 (below 2**53).
 """
 
+import array
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -87,7 +88,8 @@ def encode_snapshot(sample, stamp_ns, matrices):
         msg.layout.dim.append(
             MultiArrayDimension(label=name, size=rows, stride=rows * cols))
         blocks.append(value.ravel())
-    msg.data = np.concatenate(blocks).tolist()
+    # array('d'): the message takes it as it is (a list is type-checked value by value)
+    msg.data = array.array('d', np.concatenate(blocks).tobytes())
     return msg
 
 
@@ -106,7 +108,7 @@ def decode_snapshot(msg):
     expected = HEADER_SIZE + sum(d.stride for d in msg.layout.dim)
     if data.size != expected:
         raise SnapshotError(f'layout describes {expected} values, message has {data.size}')
-    if not np.all(np.isfinite(data)):
+    if not np.isfinite(data).all():
         raise SnapshotError('snapshot contains non-finite values')
     sample, sec, nanosec = data[:HEADER_SIZE]
     if sample < 0 or sample != int(sample):
