@@ -384,6 +384,7 @@ class LoqController:
         self.Q = np.diag(self.cfg.Q)
         self.R = np.diag(self.cfg.R)
         self.rho = np.asarray(self.cfg.rho)
+        self._rho_matrix = np.diag(self.rho)      # loq_target's diag(rho), once per change
 
     @property
     def position(self):
@@ -613,10 +614,10 @@ class LoqController:
             # v_d(k+1) = ginv(ydot_d(k+1))
             v_d_next = act.ginv(qd_d_next)
             p_next, p_d_next = Y_next, q_d_next
-        r = loq_target(A, C, E_m, ydot, v_d_next, p_next, p_d_next, self.rho)
+        r = loq_target(A, C, E_m, ydot, v_d_next, p_next, p_d_next, self._rho_matrix)
         if any(b < 1.0 for b in cfg.velocity_approach):
             # r_beta = beta r + (1 - beta) h;  h holds v(k) = ginv(ydot(k))
-            h = loq_target(A, C, E_m, ydot, act.ginv(ydot), p_next, p_next, self.rho)
+            h = loq_target(A, C, E_m, ydot, act.ginv(ydot), p_next, p_next, self._rho_matrix)
             r = approach_target(r, h, np.asarray(cfg.velocity_approach))
         if scales is not None:
             # B^T u_s = (B / s_u)^T u - B^T (o_u / s_u): solve for u in the user's units

@@ -99,6 +99,7 @@ warning).
 At run time only the noise variances may change; other changes are refused.
 """
 
+import array
 import sys
 import time
 
@@ -385,21 +386,22 @@ class PumaSimNode(Node):
             self._published_walls.pop(self.sim.k - MAX_LATE_SAMPLES - 2, None)
         stamp = self._stamp()
         sim = self.sim
-        effort = sim.applied_effort.tolist()
+        effort = sim.applied_effort.tobytes()
+        # array('d'): the message takes it as it is (a list is type-checked value by value)
         measured = JointState()
         measured.header.stamp = stamp
         measured.name = sim.joint_names
-        measured.velocity = sim.measured_velocity.tolist()
-        measured.effort = effort
+        measured.velocity = array.array('d', sim.measured_velocity.tobytes())
+        measured.effort = array.array('d', effort)
         position = sim.measured_position
         if position is not None:
-            measured.position = position.tolist()
+            measured.position = array.array('d', position.tobytes())
         truth = JointState()
         truth.header.stamp = stamp
         truth.name = sim.joint_names
-        truth.position = sim.q.tolist()
-        truth.velocity = sim.qd.tolist()
-        truth.effort = effort
+        truth.position = array.array('d', sim.q.tobytes())
+        truth.velocity = array.array('d', sim.qd.tobytes())
+        truth.effort = array.array('d', effort)
         self.counter.publish(self.clock_pub, Clock(clock=stamp))
         self.counter.publish(self.truth_pub, truth)
         self._measured = measured     # resent (/joint_states only) while u(k) is missing
