@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from loq_controller.references import Reference
+from loq_controller.references import Reference, min_jerk_blend
 
 SPECS = {
     'sinusoid': {'profile': 'sinusoid', 'amplitude': 0.4, 'frequency': 0.8, 'phase': 0.3,
@@ -75,3 +75,17 @@ def test_scenario_references_are_within_2_rad_per_s():
 def test_invalid_profiles_name_the_key(bad, key):
     with pytest.raises(ValueError, match=key):
         Reference.from_dict({'joints': [bad]}, [0.0])
+
+
+def test_min_jerk_blend_float_path_equals_numpy_path():
+    # the float path (per-sample references) must give the numbers numpy gave for a float
+    # (a 0-d array takes numpy's path), bit for bit
+    taus = np.concatenate([np.linspace(-0.5, 1.5, 4001),
+                           np.random.default_rng(3).uniform(0.0, 1.0, 4000)]).tolist()
+    fast = [min_jerk_blend(t) for t in taus]
+    numpy_path = [min_jerk_blend(np.asarray(t)) for t in taus]
+    assert all(isinstance(s, float) and isinstance(ds, float) for s, ds in fast)
+    assert np.array_equal(np.array(fast), np.array(numpy_path, dtype=float))
+    # hand values: s(1/2) = 1/2, s'(1/2) = 30/16; clipped outside [0, 1]
+    assert min_jerk_blend(0.5) == (0.5, 1.875)
+    assert min_jerk_blend(-1.0) == (0.0, 0.0) and min_jerk_blend(2.0) == (1.0, 0.0)

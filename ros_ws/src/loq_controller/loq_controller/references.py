@@ -50,8 +50,13 @@ def min_jerk_blend(tau):
 
     Returns
     -------
-    s, ds_dtau : numpy.ndarray
+    s, ds_dtau : numpy.ndarray (float for a float ``tau``: the same numbers, without
+        numpy's per-call cost; tests/test_loq_references.py compares the two)
     """
+    if isinstance(tau, float):
+        tau = min(max(float(tau), 0.0), 1.0)
+        return (tau ** 3 * (10.0 - 15.0 * tau + 6.0 * tau ** 2),
+                30.0 * tau ** 2 * (1.0 - tau) ** 2)
     tau = np.clip(np.asarray(tau, dtype=float), 0.0, 1.0)
     # s = 10 tau^3 - 15 tau^4 + 6 tau^5 ;  s' = 30 tau^2 (1 - tau)^2
     s = tau ** 3 * (10.0 - 15.0 * tau + 6.0 * tau ** 2)
