@@ -89,3 +89,21 @@ def test_min_jerk_blend_float_path_equals_numpy_path():
     # hand values: s(1/2) = 1/2, s'(1/2) = 30/16; clipped outside [0, 1]
     assert min_jerk_blend(0.5) == (0.5, 1.875)
     assert min_jerk_blend(-1.0) == (0.0, 0.0) and min_jerk_blend(2.0) == (1.0, 0.0)
+
+
+def test_reference_values_are_not_shared_between_calls():
+    # the per-t cache hands out copies: a caller changing its arrays changes no later answer
+    spec = {'joints': [{'profile': 'sinusoid', 'amplitude': 0.4, 'frequency': 0.8},
+                       {'profile': 'hold'}]}
+    ref = Reference.from_dict(spec, [0.1, -0.2])
+    q_d, qd_d = ref(0.25)
+    q_d[:] = 99.0
+    qd_d[:] = 99.0
+    q_again, qd_again = ref(0.25)
+    # hand values: q_d = q0 + 0.4 sin(2 pi 0.8 0.25), qd_d = 0.4 (2 pi 0.8) cos(...)
+    w = 2.0 * np.pi * 0.8
+    assert np.allclose(q_again, [0.1 + 0.4 * np.sin(w * 0.25), -0.2], rtol=0, atol=1e-15)
+    assert np.allclose(qd_again, [0.4 * w * np.cos(w * 0.25), 0.0], rtol=0, atol=1e-15)
+    for t in (0.0, 0.01, 0.02, 0.03, 0.04, 0.25):      # more times than the cache holds
+        ref(t)
+    assert np.array_equal(ref(0.25)[0], q_again)
