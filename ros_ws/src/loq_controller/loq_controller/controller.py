@@ -384,6 +384,7 @@ class LoqController:
         self.Q = np.diag(self.cfg.Q)
         self.R = np.diag(self.cfg.R)
         self.rho = np.asarray(self.cfg.rho)
+        self._rho_matrix = np.diag(self.rho)      # loq_target's diag(rho), once per change
 
     @property
     def position(self):
@@ -468,13 +469,13 @@ class LoqController:
             info.update(phase=self.supervisor.phase, alpha=alpha)
             if not cfg.startup and not cfg.supervisor:
                 alpha = 1.0
-            if alpha <= 0.0 or not np.all(np.isfinite(u_loq)):
+            if alpha <= 0.0 or not np.isfinite(u_loq).all():
                 u = u_safe if (cfg.startup or cfg.supervisor) else np.zeros_like(u_safe)
             else:
                 # blended hand-over: u = (1 - alpha) u_safe + alpha U*
                 u = (1.0 - alpha) * u_safe + alpha * u_loq
             sigma = self._dither_sigma()
-            if np.any(sigma > 0.0) and (cfg.dither_time == 0.0 or t < cfg.dither_time):
+            if (sigma > 0.0).any() and (cfg.dither_time == 0.0 or t < cfg.dither_time):
                 # persistently exciting dither, N(0, sigma_d^2) per joint
                 self._dither = self._rng.standard_normal(cfg.n_joints) * sigma
                 u = u + self._dither
@@ -604,17 +605,19 @@ class LoqController:
             self._to_identifier_units = (
                 (lambda u: u) if scales is None else
                 (lambda u, s=scales: (u - s.u_offset) / s.u_scale))
-        # v_d(k+1) = ginv(ydot_d(k+1))
-        v_d_next = act.ginv(qd_d_next)
         if cfg.position_observation == 'ginv':
-            # p = ginv(Y(k+1)), p_d = ginv(Y_d(k+1))                      (7.1)
-            p_next, p_d_next = act.ginv(Y_next), act.ginv(q_d_next)
+            # v_d(k+1) = ginv(ydot_d(k+1)); p = ginv(Y(k+1)), p_d = ginv(Y_d(k+1))   (7.1)
+            # (one elementwise call on the three stacked: the same numbers, a third the cost)
+            v_d_next, p_next, p_d_next = act.ginv(
+                np.concatenate((qd_d_next, Y_next, q_d_next))).reshape(3, n)
         else:
+            # v_d(k+1) = ginv(ydot_d(k+1))
+            v_d_next = act.ginv(qd_d_next)
             p_next, p_d_next = Y_next, q_d_next
-        r = loq_target(A, C, E_m, ydot, v_d_next, p_next, p_d_next, self.rho)
+        r = loq_target(A, C, E_m, ydot, v_d_next, p_next, p_d_next, self._rho_matrix)
         if any(b < 1.0 for b in cfg.velocity_approach):
             # r_beta = beta r + (1 - beta) h;  h holds v(k) = ginv(ydot(k))
-            h = loq_target(A, C, E_m, ydot, act.ginv(ydot), p_next, p_next, self.rho)
+            h = loq_target(A, C, E_m, ydot, act.ginv(ydot), p_next, p_next, self._rho_matrix)
             r = approach_target(r, h, np.asarray(cfg.velocity_approach))
         if scales is not None:
             # B^T u_s = (B / s_u)^T u - B^T (o_u / s_u): solve for u in the user's units
@@ -636,7 +639,7 @@ class LoqController:
     def _finish(self, u, rate_limit):
         """Non-finite guard, torque-rate limit (if ``rate_limit``), actuator clip."""
         cfg = self.cfg
-        if not np.all(np.isfinite(u)):
+        if not np.isfinite(u).all():
             self.nonfinite_count += 1
             u = np.where(np.isfinite(u), u, 0.0)
         if rate_limit and cfg.torque_rate_limit > 0.0 and self._k_expected > 1:
@@ -645,7 +648,7 @@ class LoqController:
             u = np.clip(u, self._u_prev - step, self._u_prev + step)
         if cfg.clip_torque:
             lim = np.asarray(cfg.torque_limit)
-            u = np.clip(u, -lim, lim)
+            u = np.minimum(np.maximum(u, -lim), lim)        # np.clip's numbers, less overhead
         self._u_prev = u.copy()
         if self.observer is not None and self._to_identifier_units is not None:
             self.observer.applied(self._to_identifier_units(u))

@@ -50,8 +50,13 @@ def min_jerk_blend(tau):
 
     Returns
     -------
-    s, ds_dtau : numpy.ndarray
+    s, ds_dtau : numpy.ndarray (float for a float ``tau``: the same numbers, without
+        numpy's per-call cost; tests/test_loq_references.py compares the two)
     """
+    if isinstance(tau, float):
+        tau = min(max(float(tau), 0.0), 1.0)
+        return (tau ** 3 * (10.0 - 15.0 * tau + 6.0 * tau ** 2),
+                30.0 * tau ** 2 * (1.0 - tau) ** 2)
     tau = np.clip(np.asarray(tau, dtype=float), 0.0, 1.0)
     # s = 10 tau^3 - 15 tau^4 + 6 tau^5 ;  s' = 30 tau^2 (1 - tau)^2
     s = tau ** 3 * (10.0 - 15.0 * tau + 6.0 * tau ** 2)
@@ -229,6 +234,7 @@ class Reference:
                 f'reference {name!r}: q0 has shape {self.q0.shape}, '
                 f'expected ({len(self.joints)},) (one per joint)')
         self.name = name
+        self._cache = {}      # t -> (q_d, qd_d) of the last few calls
 
     @classmethod
     def from_dict(cls, spec, q0):
@@ -251,9 +257,16 @@ class Reference:
         q_d : numpy.ndarray, shape (P,) [rad]
         qd_d : numpy.ndarray, shape (P,) [rad/s]
         """
-        values = [j(t) for j in self.joints]
-        return (self.q0 + np.array([v[0] for v in values]),
-                np.array([v[1] for v in values]))
+        cached = self._cache.get(t)
+        if cached is None:
+            values = [j(t) for j in self.joints]
+            cached = (self.q0 + np.array([v[0] for v in values]),
+                      np.array([v[1] for v in values]))
+            # a sample asks for t and t + Ts, the next one for t + Ts again
+            if len(self._cache) >= 4:
+                self._cache.clear()
+            self._cache[t] = cached
+        return cached[0].copy(), cached[1].copy()
 
     def sample(self, times):
         """q_d, qd_d at each of ``times``; arrays of shape (len(times), P)."""
