@@ -1,0 +1,35 @@
+"""Closed loop over topics on the UR5 and the Franka Panda (issue 12).
+
+Three node processes and the recorder over DDS, lockstep (the experiment
+runner), on the scenario files ``arm_ur5`` / ``arm_panda`` (example-robot-data
+URDFs; the Panda's finger joints locked, 7 arm joints): velocity noise 0.01,
+20 % of the rated payload picked up at 3 s, the limit-relative sines, the
+default LOQ controller with the start-up / safe PD and dither tuned once for
+the arm in its scenario file.  Over 5 s every command is recorded, no run
+diverges, and the true and own-estimate position RMS stay below 0.05 rad and
+within 2.5x the dead-reckoning floor of the velocity noise (in process the
+same scenarios give UR5 0.025 / 0.016 rad, floor 0.016; Panda 0.018 / 0.017,
+floor 0.011).  A wrong joint order, limit or payload link shows as a
+divergence or an error far above the floor.
+"""
+
+import pytest
+
+from sernn_experiment.runner import run_experiment
+from sernn_experiment.scenario import load_scenario
+from test_urdf_arm import NEEDS_ROBOTS
+
+
+@NEEDS_ROBOTS
+@pytest.mark.parametrize('arm, joints', [('arm_ur5', 6), ('arm_panda', 7)])
+def test_example_robot_tracks_over_topics(tmp_path, arm, joints):
+    scenario = load_scenario(arm).with_changes(duration=5.0, seed=1)
+    summary = run_experiment(scenario, tmp_path / 'run')
+    metrics = summary['metrics']
+    assert summary['messages']['/effort_controller/commands']['recorded'] == 501
+    assert f'rms_true_position_j{joints}' in metrics
+    assert f'rms_true_position_j{joints + 1}' not in metrics
+    assert not metrics['diverged'], metrics
+    floor = metrics['dead_reckoning_floor']
+    for name in ('rms_true_position', 'rms_estimated_position'):
+        assert metrics[name] < min(0.05, 2.5 * floor), (name, metrics)
