@@ -7,8 +7,13 @@ PYTHON ?= python3
 VENV ?= .venv
 REQS := requirements/requirements.txt requirements/constraints.txt
 STAMP := $(VENV)/.installed
+# The optional robots' URDFs (example-robot-data, about 130 MB): `make test` installs
+# them so that the UR5 / Panda tests run (ARMS=0 leaves them out: those tests skip);
+# `make demo` does not need them.
+ARMS ?= 1
+ARMS_STAMP := $(VENV)/.arms-installed
 
-.PHONY: all venv build demo test bench clean
+.PHONY: all venv arms build demo test bench clean
 
 all: build
 
@@ -22,13 +27,23 @@ $(STAMP): $(REQS)
 	    | { grep -v "^WARNING: Location .* is ignored" || true; }
 	@touch $@
 
+# --no-deps: its declared dependencies (cmeel, jrl-cmakemodules) are build-time CMake
+# modules, not needed to read the URDFs (requirements/arms.txt)
+arms: $(ARMS_STAMP)
+
+$(ARMS_STAMP): requirements/arms.txt | $(STAMP)
+	@echo "[setup] installing the example-robot-data URDFs (requirements/arms.txt, for make test)"
+	$(VENV)/bin/python -m pip install --disable-pip-version-check -q --no-deps \
+	    -r requirements/arms.txt
+	@touch $@
+
 build: venv
 	@bash scripts/build_ws.sh
 
 demo: build
 	@bash scripts/run_demo.sh
 
-test: build
+test: build $(if $(filter 1,$(ARMS)),arms)
 	@bash scripts/run_tests.sh $(PYTEST_ARGS)
 
 # Benchmarks (tables on the terminal): per-step cost of the identifier and the arm.

@@ -25,7 +25,8 @@ from puma_sim.urdf_arm import example_robot_urdf, example_robots_installed
 PUMA3_URDF = Path(__file__).resolve().parents[1] / 'config' / 'arms' / 'puma3.urdf'
 NEEDS_ROBOTS = pytest.mark.skipif(
     not example_robots_installed(),
-    reason='example-robot-data not installed (pip install -r requirements/arms.txt)')
+    reason='example-robot-data not installed (make arms, or pip install --no-deps -r '
+           'requirements/arms.txt)')
 
 L1, L2, M1, M2 = 0.5, 0.4, 3.0, 2.0
 #: A planar 2-link arm (axes along y) with damping, friction and a prismatic finger.
