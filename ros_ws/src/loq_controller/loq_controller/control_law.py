@@ -31,7 +31,7 @@ import numpy as np
 # (the weights are only meaningful with the a, b they were trained with).
 
 
-def loq_target(A, C, E_o, ydot, v_d_next, p_next, p_d_next, rho):
+def loq_target(A, C, E_o, ydot, v_d_next, p_next, p_d_next, rho, free=None):
     """The bracket r of the LOQ law: what ``B^T U`` should equal in v-space.
 
     Parameters
@@ -48,6 +48,10 @@ def loq_target(A, C, E_o, ydot, v_d_next, p_next, p_d_next, rho):
         ginv (or the linear reading) of predicted and desired position at k+1.
     rho : numpy.ndarray, shape (P,) or (P, P)
         Position weight (diagonal).
+    free : numpy.ndarray, shape (P,), optional
+        ``B_d^T d(k)``: the net input of the identifier's tapped delays
+        (past inputs and outputs, known at k; :mod:`sernn_ident.scaling`),
+        subtracted as well; None: order 1 (eq. 7.2).
 
     Returns
     -------
@@ -55,7 +59,11 @@ def loq_target(A, C, E_o, ydot, v_d_next, p_next, p_d_next, rho):
     """
     rho = np.diag(rho) if np.ndim(rho) == 1 else np.asarray(rho)
     # r = v_d(k+1) - A^T ydot(k) - C^T E_o(k) - rho (p(k+1) - p_d(k+1))
-    return v_d_next - A.T @ ydot - C.T @ E_o - rho @ (p_next - p_d_next)
+    r = v_d_next - A.T @ ydot - C.T @ E_o - rho @ (p_next - p_d_next)
+    if free is not None:
+        # tapped delays: ginv(ydot(k+1)) = A^T ydot + B_u^T U + B_d^T d + C^T E_o
+        r = r - free
+    return r
 
 
 def loq_control(B, Q, R, target):

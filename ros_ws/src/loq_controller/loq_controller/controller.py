@@ -19,13 +19,13 @@ import dataclasses
 import numpy as np
 from sernn_ident.activation import Activation
 from sernn_node_common.parameter_table import ParameterError, check_value
-from sernn_ident.scaling import snapshot_scales
+from sernn_ident.scaling import snapshot_scales, snapshot_taps, split_input_weights
 
 from .baselines import ComputedTorqueController, PDController
 from .control_law import loq_control, loq_target
 from .derived_gains import (StartupProbe, TrustedInertia, dither_sigma, effective_inertia,
                             input_gain, safe_gains)
-from .delay_compensation import OneSampleAhead, positions_ahead
+from .delay_compensation import OneSampleAhead, delayed_ahead, positions_ahead
 from .parameters import CONFIG_PARAMETERS
 from .position_estimate import PositionIntegrator
 from .smooth_law import (IdentifierObserver, approach_target, increment_weight,
@@ -363,6 +363,7 @@ class LoqController:
         self.observer = (IdentifierObserver(cfg.velocity_observer_gain, self.activation)
                          if cfg.velocity_observer_gain < 1.0 else None)
         self._to_identifier_units = None
+        self._delayed_next = None        # d(k+1) of the tapped delays (delay compensation)
         self.ahead = OneSampleAhead(self.activation, cfg.Ts, cfg.error_window,
                                     cfg.startup_error_threshold)
         self._k_expected = 0
@@ -438,6 +439,8 @@ class LoqController:
             # the command acts from k+1 on: compute it for the state predicted there
             u_now = self._u_prev if u_acting is None else np.asarray(u_acting, dtype=float)
             ydot_next = self.ahead.predict(snapshot, ydot, u_now)
+            self._delayed_next = None if snapshot is None else \
+                delayed_ahead(snapshot, ydot, u_now)
             Y, Y_next = positions_ahead(Y, ydot, ydot_next, cfg.Ts)
             ydot, t = ydot_next, t + cfg.Ts
         else:
@@ -509,7 +512,8 @@ class LoqController:
         if cfg.safe_law == 'fixed' and not any(cfg.dither_velocity):
             return
         if snapshot is not None:
-            G = input_gain(snapshot['B'], self.activation, ydot, snapshot_scales(snapshot))
+            B_u, _ = split_input_weights(snapshot['B'], cfg.n_joints)
+            G = input_gain(B_u, self.activation, ydot, snapshot_scales(snapshot))
             monitor = self.supervisor.monitor
             trusted = self.supervisor.phase == STARTUP or \
                 monitor.rms <= cfg.startup_error_threshold
@@ -556,6 +560,11 @@ class LoqController:
 
         ``ahead``: ``ydot`` is the predicted ydot_hat(k+1), whose E_o is taken
         as its mean, 0 (the snapshot's E_o is returned for the supervisor).
+
+        Tapped delays (snapshot blocks ``input_orders``, ``delayed_input``;
+        :mod:`sernn_ident.scaling`): the decision is the current torque U(k)
+        (the first M rows of B, ``B_u``); the delayed inputs and outputs d(k)
+        are known and enter the target through ``B_d^T d(k)``.
         """
         cfg = self.cfg
         n = cfg.n_joints
@@ -577,6 +586,14 @@ class LoqController:
                 for W_f, W in zip(self._weights_filtered, (A, B, C)):
                     W_f += lam * (W - W_f)
             A, B, C = (W.copy() for W in self._weights_filtered)
+        taps = snapshot_taps(snapshot)
+        free = free_raw = None
+        if taps is not None:
+            # x(k) = [u_s(k); d(k)]: the decision multiplies B_u, d(k) is known
+            B, B_d = split_input_weights(B, n)
+            free = B_d.T @ (self._delayed_next if ahead else taps.delayed)
+            _, B_d_raw = split_input_weights(snapshot['B'], n)
+            free_raw = B_d_raw.T @ taps.delayed
         if cfg.b_min_singular_ratio > 0.0:
             # B <- U diag(max(s, ratio s_max)) V^T   (projection away from singular)
             U_, s, Vt = np.linalg.svd(B)
@@ -600,8 +617,8 @@ class LoqController:
             # (with ``ahead`` ydot is already the model's prediction)
             ydot, E_m = self.observer.estimate(
                 ydot, np.asarray(snapshot['A'], dtype=float),
-                np.asarray(snapshot['B'], dtype=float),
-                np.asarray(snapshot['C'], dtype=float), E_m)
+                split_input_weights(snapshot['B'], n)[0],
+                np.asarray(snapshot['C'], dtype=float), E_m, free=free_raw)
             self._to_identifier_units = (
                 (lambda u: u) if scales is None else
                 (lambda u, s=scales: (u - s.u_offset) / s.u_scale))
@@ -614,10 +631,11 @@ class LoqController:
             # v_d(k+1) = ginv(ydot_d(k+1))
             v_d_next = act.ginv(qd_d_next)
             p_next, p_d_next = Y_next, q_d_next
-        r = loq_target(A, C, E_m, ydot, v_d_next, p_next, p_d_next, self._rho_matrix)
+        r = loq_target(A, C, E_m, ydot, v_d_next, p_next, p_d_next, self._rho_matrix, free)
         if any(b < 1.0 for b in cfg.velocity_approach):
             # r_beta = beta r + (1 - beta) h;  h holds v(k) = ginv(ydot(k))
-            h = loq_target(A, C, E_m, ydot, act.ginv(ydot), p_next, p_next, self._rho_matrix)
+            h = loq_target(A, C, E_m, ydot, act.ginv(ydot), p_next, p_next, self._rho_matrix,
+                           free)
             r = approach_target(r, h, np.asarray(cfg.velocity_approach))
         if scales is not None:
             # B^T u_s = (B / s_u)^T u - B^T (o_u / s_u): solve for u in the user's units

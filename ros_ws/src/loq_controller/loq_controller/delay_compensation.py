@@ -12,6 +12,10 @@ command for k+1 (docs/method.md, "Realtime")::
     Y_hat(k+1)    = Y(k) + (Ts/2) (ydot(k) + ydot_hat(k+1))           (2.48)
     Y_hat(k+2)    = Y(k) + (Ts/2) ydot(k) + (3 Ts/2) ydot_hat(k+1)    (7.5 at k+1)
 
+With tapped delays (identifier ``order_u``/``order_y`` above 1) the net input
+gets the snapshot's ``B_d^T d(k)`` as well (:mod:`sernn_ident.scaling`), and
+the law at k+1 uses the shifted taps d(k+1) (:func:`delayed_ahead`).
+
 The model is used per joint only while its own one-step predictions have
 been good (:class:`OneSampleAhead`: running RMS of ydot(k) - ydot_hat(k|k-1)
 below ``startup_error_threshold``, time constant ``error_window``); before
@@ -20,7 +24,7 @@ ydot_hat(k+1) = ydot(k).
 """
 
 import numpy as np
-from sernn_ident.scaling import snapshot_scales
+from sernn_ident.scaling import shift_delayed, snapshot_scales, snapshot_taps, split_input_weights
 
 #: Values of ``delay_compensation``: ``auto`` = ``predict`` when the node runs
 #: with ``loop_mode: realtime``, else ``none`` (the core alone: ``none``).
@@ -45,11 +49,31 @@ def predict_velocity(snapshot, ydot, u, activation):
         y_in = (ydot - scales.y_offset) / scales.y_scale
         u_in = (u - scales.u_offset) / scales.u_scale
         E_o = E_o / scales.y_scale
-    # ydot_hat(k+1) = g(A^T ydot(k) + B^T u(k-1) + C^T E_o(k))
-    y_next = activation.g(A.T @ y_in + B.T @ u_in + C.T @ E_o)
+    B, B_d = split_input_weights(B, u.size)
+    taps = snapshot_taps(snapshot)
+    # ydot_hat(k+1) = g(A^T ydot(k) + B^T u(k-1) + C^T E_o(k))   (+ B_d^T d(k))
+    v = A.T @ y_in + B.T @ u_in + C.T @ E_o
+    if taps is not None:
+        v = v + B_d.T @ taps.delayed
+    y_next = activation.g(v)
     if scales is not None:
         y_next = y_next * scales.y_scale + scales.y_offset
     return y_next
+
+
+def delayed_ahead(snapshot, ydot, u):
+    """d(k+1) of the snapshot's tapped delays after ``u`` over k -> k+1 and ``ydot`` = y(k).
+
+    In network units (the snapshot's signal map); None without taps (order 1).
+    """
+    taps = snapshot_taps(snapshot)
+    if taps is None:
+        return None
+    u_in, y_in = np.asarray(u, dtype=float), np.asarray(ydot, dtype=float)
+    scales = snapshot_scales(snapshot)
+    if scales is not None:
+        u_in, y_in = scales.scale_u(u_in), scales.scale_y(y_in)
+    return shift_delayed(taps.delayed, u_in, y_in, taps.orders)
 
 
 def positions_ahead(Y, ydot, ydot_next, Ts):

@@ -96,14 +96,16 @@ class IdentifierObserver:
         self.activation = activation
         self._xhat = None          # xhat(k-1), identifier units
         self._model = None         # A, B, C, E_o of k-1 (identifier units)
+        self._free = None          # B_d^T d(k-1) of the tapped delays (None: order 1)
 
-    def estimate(self, ydot, A, B, C, E_o):
+    def estimate(self, ydot, A, B, C, E_o, free=None):
         """``(xhat(k), xhat(k) - yhat_o(k))`` from ``ydot(k)`` and the snapshot of k.
 
         All in the identifier's units (``B`` the one that multiplies its scaled
-        input).  The snapshot is stored for the next prediction; call
-        :meth:`applied` with the command ``U(k)`` (in the identifier's units)
-        before the next call.
+        current input, ``B_u``; ``free`` = ``B_d^T d(k)`` of its tapped delays,
+        added to the net input of the next prediction; None: order 1).  The
+        snapshot is stored for the next prediction; call :meth:`applied` with
+        the command ``U(k)`` (in the identifier's units) before the next call.
         """
         ydot = np.asarray(ydot, dtype=float)
         if self._xhat is None or self._model is None or self._model[4] is None:
@@ -112,7 +114,10 @@ class IdentifierObserver:
         else:
             A1, B1, C1, E1, u1 = self._model
             # yhat_o(k) = g(A^T xhat(k-1) + B^T U(k-1) + C^T E_o(k-1))
-            yhat = self.activation.g(A1.T @ self._xhat + B1.T @ u1 + C1.T @ E1)
+            v = A1.T @ self._xhat + B1.T @ u1 + C1.T @ E1
+            if self._free is not None:
+                v = v + self._free          # + B_d^T d(k-1) (tapped delays)
+            yhat = self.activation.g(v)
             xhat = yhat + self.gain * (ydot - yhat)
             innovation = xhat - yhat
         if not np.isfinite(xhat).all():
@@ -121,6 +126,7 @@ class IdentifierObserver:
         # copies: the weights of k must still be those of k at the next sample
         self._model = [np.array(A, dtype=float), np.array(B, dtype=float),
                        np.array(C, dtype=float), np.array(E_o, dtype=float), None]
+        self._free = None if free is None else np.array(free, dtype=float)
         return xhat, innovation
 
     def applied(self, u):

@@ -41,23 +41,25 @@ def build_identifier(scenario):
     -------
     sernn_ident.network.SingleLayerSERNN
         behind a :class:`sernn_ident.scaling.ScaledIdentifier` when the
-        identifier scales its signals (order 1: the LOQ law needs eq. 7.2).
+        identifier scales its signals or has tapped delays (``order_u``,
+        ``order_y`` above 1; the LOQ law reads the snapshot's taps).
     """
     from sernn_ident.config import load_preset
     from sernn_ident.network import SingleLayerSERNN
-    from sernn_ident.scaling import ScaledIdentifier
+    from sernn_ident.scaling import ScaledIdentifier, delayed_size
     from sernn_ident.weights import initial_weights
 
     ident = scenario.identifier
     cfg = load_preset(ident['preset']).replace(**ident['overrides'])
-    if cfg.order_y != 1 or cfg.order_u != 1:
-        raise ValueError(f'order_y={cfg.order_y}, order_u={cfg.order_u} is not allowed in the '
-                         'closed loop; expected 1, 1 (the LOQ law needs eq. 7.2)')
     n = len(scenario.controller['q0'])
+    n_delayed = delayed_size(n, n, cfg.order_y, cfg.order_u)
     init = initial_weights(ident['initial_weights'], n, seed=scenario.seed,
-                           scale=ident['initial_weights_scale'])
-    net = SingleLayerSERNN(n_outputs=n, n_inputs=n, config=cfg, initial_weights=init)
-    return net if cfg.scaling == 'none' else ScaledIdentifier(net, cfg, n, n)
+                           scale=ident['initial_weights_scale'], n_delayed=n_delayed)
+    net = SingleLayerSERNN(n_outputs=n, n_inputs=n + n_delayed, config=cfg,
+                           initial_weights=init)
+    if cfg.scaling == 'none' and not n_delayed:
+        return net
+    return ScaledIdentifier(net, cfg, n, n)
 
 
 def build_controller(scenario, model):
@@ -130,6 +132,7 @@ def run(scenario, progress=None, command_delay=0):
     ctrl = build_controller(scenario, sim.model)
     ident = scenario.identifier
     use_y_des = ident['y_des'] == 'reference' and net.cfg.vff_signal == 'averaged'
+    commanded = ident.get('input_signal', 'applied') == 'commanded'
     K = int(round(scenario.duration / sim.Ts))
     P = sim.n
     log = {name: np.full((K, P), np.nan) for name in
@@ -141,8 +144,9 @@ def run(scenario, progress=None, command_delay=0):
     u_acting = np.zeros(P)               # command_delay 1: the command acting over k -> k+1
     for k in range(K):
         # /joint_states k: y(k) and the torque applied over the last step u(k-1)
+        # (identifier.input_signal 'commanded': the saturated command of that step)
         y = sim.measured_velocity
-        u_prev = sim.applied_effort
+        u_prev = sim.commanded_effort if commanded else sim.applied_effort
         log['q'][k], log['qd'][k], log['ydot'][k] = sim.q, sim.qd, y
         # yhat(k) = g(A^T y(k-1) + B^T u(k-1) + C^T E_o(k-1)), then the update on y(k)
         identifier.step(y, u_prev if k > 0 else None,

@@ -53,6 +53,10 @@ def sim_parameters(scenario, state_readers=2):
 def identifier_parameters(scenario):
     """``sernn_ident`` parameters of ``scenario``."""
     ident = scenario.identifier
+    if ident.get('input_signal', 'applied') != 'applied':
+        raise ValueError(f"identifier.input_signal={ident['input_signal']!r} is not allowed "
+                         'with the nodes (the sernn_ident node reads /joint_states effort); '
+                         'expected applied, or run the scenario in process')
     overrides = dict(ident.get('overrides') or {})
     params = {
         'preset': ident['preset'],

@@ -23,6 +23,11 @@ Layout (every section optional except ``reference``)::
       overrides: {network: single_layer, vff_signal: averaged}
       y_des: reference             # what update() gets as y_des (eq. 7.6):
                                    # 'reference' (qd_d(k)) or 'none'
+      input_signal: applied        # the identifier's input u(k-1): 'applied' (the
+                                   # /joint_states effort: with the sim's actuator
+                                   # model the torque the joints received) or
+                                   # 'commanded' (the saturated command; in process
+                                   # only: the sernn_ident node reads /joint_states)
     controller:                    # loq_controller ControllerConfig parameters
       preset: default              # or thesis
     reference:                     # loq_controller.references
@@ -56,7 +61,7 @@ import yaml
 _SECTIONS = ('name', 'description', 'duration', 'seed', 'sim', 'identifier', 'controller',
              'reference')
 _IDENT_KEYS = ('preset', 'initial_weights', 'initial_weights_scale', 'overrides', 'y_des',
-               'weight_limit', 'covariance_trace_limit')
+               'weight_limit', 'covariance_trace_limit', 'input_signal')
 _IDENT_POSITIVE = ('initial_weights_scale', 'weight_limit', 'covariance_trace_limit')
 _PLAIN_NAME = re.compile(r'[A-Za-z0-9_-][A-Za-z0-9_.-]*')
 
@@ -236,6 +241,7 @@ class Scenario:
             ident.setdefault(key, DEFAULTS[key])
         ident.setdefault('overrides', yaml.safe_load(DEFAULTS['preset_overrides']))
         ident.setdefault('y_des', 'reference')
+        ident.setdefault('input_signal', 'applied')
         for key in _IDENT_POSITIVE:
             if not _is_positive_number(ident[key]):
                 raise ValueError(f'identifier.{key}={ident[key]!r} is not allowed; expected a '
@@ -250,6 +256,9 @@ class Scenario:
         if ident['y_des'] not in ('reference', 'none'):
             raise ValueError(f"identifier.y_des={ident['y_des']!r} is not allowed; expected "
                              'reference or none')
+        if ident['input_signal'] not in ('applied', 'commanded'):
+            raise ValueError(f"identifier.input_signal={ident['input_signal']!r} is not "
+                             'allowed; expected applied or commanded')
         ident_cfg = _identifier_config(ident)
         if ident_cfg.network != 'single_layer':
             raise ValueError(f'identifier network={ident_cfg.network!r} is not allowed; the '

@@ -95,11 +95,14 @@ class GuardedIdentifier:
     def snapshot(self):
         """The matrices of ``/sernn/weights``: weights, ``E_o``, the signal scales if the
         identifier scales (:meth:`sernn_ident.scaling.ScaledIdentifier.signal_scales`),
+        the tapped delays' ``input_orders``, ``delayed_input`` if it has any
+        (:meth:`sernn_ident.scaling.ScaledIdentifier.input_taps`),
         ``forgetting_<layer>``, ``covariance_trace_<layer>``
         (:mod:`sernn_node_common.weight_snapshot`)."""
         net = self.net
         matrices = dict(net.weights, E_o=net.prediction_error.copy())
         matrices.update(getattr(net, 'signal_scales', lambda: None)() or {})
+        matrices.update(getattr(net, 'input_taps', lambda: None)() or {})
         for layer, gamma in net.forgetting.items():
             matrices[f'forgetting_{layer}'] = np.ravel(gamma)
         for layer, trace in net.covariance_trace.items():

@@ -543,7 +543,7 @@ def build_network(n_outputs, n_inputs, config=None, initial_weights=None):
         cfg = IdentifierConfig.from_dict(cfg)
     if cfg.scaling == 'none' and cfg.order_y == 1 and cfg.order_u == 1:
         return _NETWORKS[cfg.network](n_outputs, n_inputs, cfg, initial_weights)
-    from sernn_ident.scaling import ScaledIdentifier
-    n_net_inputs = int(n_inputs) * cfg.order_u + int(n_outputs) * (cfg.order_y - 1)
+    from sernn_ident.scaling import ScaledIdentifier, delayed_size
+    n_net_inputs = int(n_inputs) + delayed_size(n_outputs, n_inputs, cfg.order_y, cfg.order_u)
     net = _NETWORKS[cfg.network](n_outputs, n_net_inputs, cfg, initial_weights)
     return ScaledIdentifier(net, cfg, n_outputs, n_inputs)

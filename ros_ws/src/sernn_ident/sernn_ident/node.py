@@ -82,6 +82,7 @@ from sernn_ident.config import load_preset
 from sernn_ident.guarded_step import GuardedIdentifier
 from sernn_ident.network import build_network
 from sernn_ident.node_parameters import PARAMETERS
+from sernn_ident.scaling import delayed_size
 from sernn_ident.weights import initial_weights
 from sernn_node_common.lifecycle import PublicationCounter, spin_node
 from sernn_node_common.ros_parameters import (NodeParameterError, add_set_callback,
@@ -243,7 +244,9 @@ class SernnIdentNode(Node):
     def _build_network(self, n):
         initial = initial_weights(self.params['initial_weights'], n,
                                   seed=self.params['initial_weights_seed'],
-                                  scale=self.params['initial_weights_scale'])
+                                  scale=self.params['initial_weights_scale'],
+                                  n_delayed=delayed_size(n, n, self.config.order_y,
+                                                         self.config.order_u))
         self.net = build_network(n, n, config=self.config, initial_weights=initial)
         self.identifier = GuardedIdentifier(self.net, self.params['weight_limit'],
                                             self.params['covariance_trace_limit'])

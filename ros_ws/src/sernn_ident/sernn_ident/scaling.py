@@ -29,14 +29,21 @@ Modes (``IdentifierConfig.scaling``):
     weights, which is why the map is frozen rather than adapted.
 
 Tapped delays (``order_y`` = n_y, ``order_u`` = n_u): the network's input at
-sample k is ``[u_s(k), ..., u_s(k-n_u+1), y_s(k-1), ..., y_s(k-n_y+1)]``;
+sample k is ``x(k) = [u_s(k); d(k)]`` with the delayed part
+``d(k) = [u_s(k-1), ..., u_s(k-n_u+1), y_s(k-1), ..., y_s(k-n_y+1)]``;
 y(k) itself is already in the SERNN regressor (``A^T y(k)``, eq. 7.2), so
 ``n_y = n_u = 1`` is the thesis structure. The delays start filled with the
-first sample.
+first sample. The input weights ``B`` split accordingly into the first M rows
+``B_u`` (the current input u(k), the controller's decision) and the rest
+``B_d`` (:func:`split_input_weights`); :func:`network_input` and
+:func:`split_input_weights` are the one definition of this layout.
 
 The snapshot blocks ``y_offset``, ``y_scale``, ``u_offset``, ``u_scale``
 (:data:`SNAPSHOT_BLOCKS`, see :mod:`sernn_ident.weight_snapshot`) carry the map
-to the controller, which reads them with :func:`snapshot_scales`.
+to the controller, which reads them with :func:`snapshot_scales`. With
+tapped delays the snapshot also carries :data:`TAP_BLOCKS`: ``input_orders``
+``[n_u, n_y]`` and ``delayed_input`` d(k) (network units), the known part of
+the next prediction's input, read with :func:`snapshot_taps`.
 """
 
 import copy
@@ -44,6 +51,7 @@ import copy
 import numpy as np
 
 SNAPSHOT_BLOCKS = ('y_offset', 'y_scale', 'u_offset', 'u_scale')
+TAP_BLOCKS = ('input_orders', 'delayed_input')
 ROBUST_PERCENTILES = (2.0, 98.0)
 MAD_TO_SIGMA = 1.4826
 
@@ -161,6 +169,57 @@ def snapshot_scales(snapshot):
     return SignalScaling(*values)
 
 
+def delayed_size(n_outputs, n_inputs, order_y, order_u):
+    """Length of d(k): ``M (n_u - 1) + P (n_y - 1)``."""
+    return int(n_inputs) * (int(order_u) - 1) + int(n_outputs) * (int(order_y) - 1)
+
+
+def network_input(u_s, delayed):
+    """``x(k) = [u_s(k); d(k)]``: the network's input from the current input and d(k)."""
+    return np.concatenate([np.ravel(u_s), np.ravel(delayed)])
+
+
+def split_input_weights(B, n_inputs):
+    """``(B_u, B_d)``: the rows of B for the current input u(k) and for d(k).
+
+    ``B`` (M n_u + P (n_y - 1), P); ``B_u = B[:M]``, ``B_d = B[M:]`` (empty
+    for order 1), so ``B^T x(k) = B_u^T u_s(k) + B_d^T d(k)``.
+    """
+    B = np.asarray(B, dtype=float)
+    return B[:int(n_inputs)], B[int(n_inputs):]
+
+
+def shift_delayed(delayed, u_s, y_s, orders):
+    """d(k+1) from d(k), the input u_s(k) and the output y_s(k) (network units).
+
+    ``orders = (n_u, n_y)``; the oldest tap of each kind drops out.
+    """
+    n_u, n_y = (int(v) for v in np.ravel(orders))
+    u_s, y_s = np.ravel(u_s), np.ravel(y_s)
+    M, P = u_s.size, y_s.size
+    d = np.ravel(delayed)
+    u_old, y_old = d[:M * (n_u - 1)], d[M * (n_u - 1):]
+    u_new = np.concatenate([u_s, u_old])[:M * (n_u - 1)]
+    y_new = np.concatenate([y_s, y_old])[:P * (n_y - 1)]
+    return np.concatenate([u_new, y_new])
+
+
+class InputTaps:
+    """The delayed part d(k) of a snapshot: orders and values (network units)."""
+
+    def __init__(self, orders, delayed):
+        self.orders = tuple(int(v) for v in np.ravel(orders))
+        self.delayed = np.ravel(np.asarray(delayed, dtype=float)).copy()
+
+
+def snapshot_taps(snapshot):
+    """:class:`InputTaps` of a snapshot; None without :data:`TAP_BLOCKS` (order 1)."""
+    try:
+        return InputTaps(snapshot['input_orders'], snapshot['delayed_input'])
+    except KeyError:
+        return None
+
+
 class ScaledIdentifier:
     """A network behind the signal map and the tapped delays; the networks' online API.
 
@@ -238,6 +297,10 @@ class ScaledIdentifier:
         kw = {k: (sc.scale_y(v) if k in ('y_nn', 'y_des') else sc.scale_u(v))
               for k, v in extra.items() if v is not None}
         first = self._y_taps is None
+        if (self.order_u > 1 or self.order_y > 1) and 'u' not in kw \
+                and self.cfg.vff_signal == 'averaged':
+            # the averaged forgetting's u(k-1) (eq. 7.6): the current input, not x(k-1)
+            kw['u'] = np.zeros(self.M) if self._u_taps is None else self._u_taps[0]
         self.net.update(ys, **kw)
         # E_o(k) in user units (a model without E_o, e.g. ArxRls: y(k) - yhat(k))
         inner = getattr(self.net, 'prediction_error', None)
@@ -257,8 +320,12 @@ class ScaledIdentifier:
         else:
             self._u_taps[1:] = self._u_taps[:-1]
             self._u_taps[0] = us
-        x = np.concatenate([self._u_taps.ravel(), self._y_taps[1:].ravel()])
+        x = network_input(self._u_taps[0], self._delayed(self._u_taps[1:]))
         return sc.unscale_y(self.net.predict(x))
+
+    def _delayed(self, u_past):
+        """d = [u_past, y_s(k-1), ..., y_s(k-n_y+1)] (y taps after update(y(k)))."""
+        return np.concatenate([np.ravel(u_past), self._y_taps[1:].ravel()])
 
     def predict(self, u):
         """u(k) in user units; returns yhat(k+1) in user units, shape (P,)."""
@@ -296,6 +363,25 @@ class ScaledIdentifier:
     def signal_scales(self):
         """The snapshot blocks (name -> array) once the map is known, else None."""
         return None if self.scaling is None else self.scaling.blocks()
+
+    def input_taps(self):
+        """The :data:`TAP_BLOCKS` of the next prediction (after ``update(y(k))``), or None
+        with order 1.
+
+        ``delayed_input`` = d(k) = [u_s(k-1), ..., y_s(k-1), ...]; zeros before
+        the first sample (and the first input) is known.
+        """
+        if self.order_u == 1 and self.order_y == 1:
+            return None
+        size = self.M * (self.order_u - 1) + self.P * (self.order_y - 1)
+        if self._y_taps is None:
+            d = np.zeros(size)
+        else:
+            u_past = (np.zeros((self.order_u - 1, self.M)) if self._u_taps is None
+                      else self._u_taps[:self.order_u - 1])
+            d = self._delayed(u_past)
+        return {'input_orders': np.array([float(self.order_u), float(self.order_y)]),
+                'delayed_input': d}
 
     def state_dict(self):
         """Deep copy of the complete state (the network's and the map's)."""

@@ -54,7 +54,7 @@ def weight_set(name, shapes, rng=None):
 INITIAL_WEIGHTS = ('random', 'zero') + WEIGHT_SETS
 
 
-def initial_weights(kind, n, seed=0, scale=0.1):
+def initial_weights(kind, n, seed=0, scale=0.1, n_delayed=0):
     """Initial weights of the single-layer SERNN as the ``sernn_ident`` node builds them.
 
     Parameters
@@ -65,6 +65,10 @@ def initial_weights(kind, n, seed=0, scale=0.1):
         from ``seed``).
     n : int
         P = M (joints).
+    n_delayed : int, optional
+        Rows of B for the tapped delays d(k) (:mod:`sernn_ident.scaling`),
+        ``M (n_u - 1) + P (n_y - 1)``; with ``random`` and ``zero`` they start
+        at 0, so the tapped network starts as the order-1 one of the same seed.
 
     Returns
     -------
@@ -73,9 +77,15 @@ def initial_weights(kind, n, seed=0, scale=0.1):
     """
     if kind == 'random':
         rng = np.random.default_rng(seed)
-        return {name: scale * rng.standard_normal((n, n)) for name in ('A', 'B', 'C')}
-    if kind == 'zero':
-        return {name: np.zeros((n, n)) for name in ('A', 'B', 'C')}
+        out = {name: scale * rng.standard_normal((n, n)) for name in ('A', 'B', 'C')}
+    elif kind == 'zero':
+        out = {name: np.zeros((n, n)) for name in ('A', 'B', 'C')}
+    else:
+        out = None
+    if out is not None:
+        if n_delayed:
+            out['B'] = np.vstack([out['B'], np.zeros((int(n_delayed), n))])
+        return out
     if kind == 'IV':
         return np.random.default_rng(seed)
     if kind in WEIGHT_SETS:

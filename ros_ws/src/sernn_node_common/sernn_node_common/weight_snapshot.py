@@ -30,6 +30,13 @@ identifier scales its signals, absent with ``scaling: none`` and during the
 ``u_s = (u - u_offset) / u_scale``, ``E_s = E_o / y_scale``, while ``E_o``
 stays in the user's units. Read them with
 :func:`sernn_ident.scaling.snapshot_scales`.
+
+Optional tapped-delay blocks (identifier ``order_u`` or ``order_y`` above 1;
+absent with order 1): ``input_orders`` (2 x 1, ``[n_u, n_y]``) and
+``delayed_input`` (the delayed part d(k) of the next prediction's input, in
+the network's units); ``B`` then has ``M n_u + P (n_y - 1)`` rows, the first
+M for the current input. The layout is defined once, in
+:mod:`sernn_ident.scaling` (read with :func:`sernn_ident.scaling.snapshot_taps`).
 All integers in the header are exact in float64 (below 2**53).
 """
 
