@@ -141,3 +141,29 @@ def test_tapped_initial_weights_start_as_the_order_one_network():
     np.testing.assert_array_equal(tapped['B'][:3], one['B'])
     np.testing.assert_array_equal(tapped['B'][3:], 0.0)
     np.testing.assert_array_equal(tapped['C'], one['C'])
+
+
+def test_closed_loop_runs_a_tapped_identifier_and_its_input_signal_option():
+    """In process: order_u 2 / order_y 2 run; ``input_signal: commanded`` is the command
+    (equal to the applied torque without the actuator model, not with it)."""
+    from sernn_experiment.closed_loop import run_scenario
+    from sernn_experiment.sweep_catalogue import ACTUATOR
+
+    def torques(sim=None, signal='applied'):
+        return run_scenario('thesis_7_4_1', seed=2, duration=0.6, sim=sim, identifier={
+            'overrides': {'order_u': 2, 'order_y': 2}, 'input_signal': signal}).log['u']
+
+    plain = torques()
+    assert np.isfinite(plain).all()
+    np.testing.assert_array_equal(torques(signal='commanded'), plain)
+    assert not np.array_equal(torques(ACTUATOR, 'commanded'), torques(ACTUATOR))
+
+
+def test_input_signal_is_checked_and_refused_for_the_nodes():
+    from sernn_experiment.node_params import identifier_parameters
+    from sernn_experiment.scenario import load_scenario
+    with pytest.raises(ValueError, match='input_signal'):
+        load_scenario('thesis_7_4_1').with_changes(identifier={'input_signal': 'measured'})
+    sc = load_scenario('thesis_7_4_1').with_changes(identifier={'input_signal': 'commanded'})
+    with pytest.raises(ValueError, match='input_signal'):
+        identifier_parameters(sc)

@@ -15,7 +15,8 @@
 * controllers: ``CONTROLLERS`` (LOQ default, LOQ thesis pure law, PD,
   computed torque); ``--ablation`` adds ``ABLATIONS`` (the pure law plus
   one measure, the default minus one measure, the thesis's identifier
-  reading; an entry's ``_identifier`` key holds identifier overrides);
+  reading; an entry's ``_identifier`` key holds identifier overrides, its
+  ``_input_signal`` the identifier's input, ``_sim`` simulator changes);
   the catalogue is data, in :mod:`sernn_experiment.sweep_catalogue`;
 * seeds 1..N (noise, initial weights, dither).
 
@@ -65,6 +66,17 @@ def _with_arm_tuning(ctrl, arm_controller):
     return dict(kept, **ctrl)
 
 
+def _identifier_changes(ctrl):
+    """The identifier section changes of catalogue entry ``ctrl`` (its ``_identifier``
+    overrides and ``_input_signal``, popped), or None."""
+    over = ctrl.pop('_identifier', None)
+    signal = ctrl.pop('_input_signal', None)
+    ident = {'overrides': over} if over else {}
+    if signal:
+        ident['input_signal'] = signal
+    return ident or None
+
+
 def _run_one(task):
     """Worker: one run -> (task, metrics)."""
     from .closed_loop import run
@@ -76,10 +88,10 @@ def _run_one(task):
     ctrl = dict(ALL_CONTROLLERS[controller])
     if condition not in CONDITIONS:
         ctrl = _with_arm_tuning(ctrl, base.controller)
-    ident = ctrl.pop('_identifier', None)
+    ident = _identifier_changes(ctrl)
     sim = ctrl.pop('_sim', None)
     sc = base.with_changes(seed=seed, reference=ref, duration=duration, controller=ctrl,
-                           identifier={'overrides': ident} if ident else None, sim=sim,
+                           identifier=ident, sim=sim,
                            name=f'{condition}/{reference}/{controller}/{seed}')
     t0 = time.perf_counter()
     try:
@@ -102,10 +114,10 @@ def _payload_one(task):
 
     reference, controller, seed, duration = task
     ctrl = dict(ALL_CONTROLLERS[controller])
-    ident = ctrl.pop('_identifier', None)
+    ident = _identifier_changes(ctrl)
     sc = load_scenario(CONDITIONS['7.4.2']).with_changes(
         seed=seed, reference=load_scenario(reference).reference, duration=duration,
-        controller=ctrl, identifier={'overrides': ident} if ident else None)
+        controller=ctrl, identifier=ident)
     try:
         eff = payload_effect(sc)
         error = ''

@@ -17,11 +17,13 @@ entry here.
   measure, the thesis's identifier reading, joint encoders;
 * :data:`CHATTER`: issue 17's comparison: the controllers with the
   simulator's actuator model on (:data:`ACTUATOR`, 20 Hz, rate limit from the
-  joint limits) and the smooth-law options one at a time.
+  joint limits) and the smooth-law options one at a time;
+* :data:`TAPS`: the LOQ law on identifiers with tapped input delays, with and
+  without the actuator model (its lag alone, its rate limit alone).
 """
 
-__all__ = ['ABLATIONS', 'ACTUATOR', 'ALL_CONTROLLERS', 'CHATTER', 'CONDITIONS', 'CONTROLLERS',
-           'ENCODERS', 'REFERENCES']
+__all__ = ['ABLATIONS', 'ACTUATOR', 'ACTUATOR_LAG', 'ACTUATOR_RATE', 'ALL_CONTROLLERS', 'CHATTER',
+           'CONDITIONS', 'CONTROLLERS', 'ENCODERS', 'REFERENCES', 'TAPS']
 
 REFERENCES = ('thesis_7_4_1', 'thesis_7_4_2', 'ref_min_jerk', 'ref_smoothed_steps', 'ref_mixed')
 CONDITIONS = {'7.4.1': 'thesis_7_4_1', '7.4.2': 'thesis_7_4_2'}
@@ -80,6 +82,9 @@ ABLATIONS = {
 #: joint limits (effort_limit / 0.05 s)
 ACTUATOR = {'actuator_model': True, 'actuator_bandwidth': [20.0], 'actuator_rate_limit': [0.0],
             'actuator_slew_time': 0.05}
+#: the same actuator, only its lag (no rate limit) / only its rate limit (no lag)
+ACTUATOR_LAG = dict(ACTUATOR, actuator_slew_time=0.0)
+ACTUATOR_RATE = dict(ACTUATOR, actuator_bandwidth=[0.0])
 #: PD / safe-law gains softer on joint 3 (kp 300 -> 100, kd 3 -> 1.5): the default ones (kd 3
 #: on 0.046 kg m^2) diverge behind a 20 Hz actuator
 PD_SOFT_J3 = {'pd_kp': [3000.0, 6000.0, 100.0], 'pd_kd': [100.0, 200.0, 1.5]}
@@ -100,5 +105,28 @@ CHATTER = {
     'computed_torque+actuator': {'preset': 'default', 'mode': 'computed_torque',
                                  '_sim': ACTUATOR},
 }
+#: issue 17: the LOQ law on an identifier with tapped input delays (order_u 2, 3), its input
+#: the /joint_states effort (``applied``) or the command (``cmd``), behind the actuator models
+_SOFT = dict(PD_SOFT_J3, preset='default')
+TAPS = {
+    'loq_default+taps2': {'preset': 'default', '_identifier': {'order_u': 2}},
+    'loq_default+taps3': {'preset': 'default', '_identifier': {'order_u': 3}},
+    'loq_default+cmd+actuator+pd_soft3': dict(_SOFT, _sim=ACTUATOR, _input_signal='commanded'),
+    'loq_default+taps2+actuator+pd_soft3': dict(_SOFT, _sim=ACTUATOR,
+                                                _identifier={'order_u': 2}),
+    'loq_default+taps2+cmd+actuator+pd_soft3': dict(_SOFT, _sim=ACTUATOR,
+                                                    _identifier={'order_u': 2},
+                                                    _input_signal='commanded'),
+    'loq_default+taps3+cmd+actuator+pd_soft3': dict(_SOFT, _sim=ACTUATOR,
+                                                    _identifier={'order_u': 3},
+                                                    _input_signal='commanded'),
+    'loq_default+actuator_lag+pd_soft3': dict(_SOFT, _sim=ACTUATOR_LAG),
+    'loq_default+taps2+cmd+actuator_lag+pd_soft3': dict(_SOFT, _sim=ACTUATOR_LAG,
+                                                        _identifier={'order_u': 2},
+                                                        _input_signal='commanded'),
+    'loq_default+actuator_rate+pd_soft3': dict(_SOFT, _sim=ACTUATOR_RATE),
+    'pd_soft3+actuator_lag': dict(_SOFT, mode='pd', _sim=ACTUATOR_LAG),
+    'pd_soft3+actuator_rate': dict(_SOFT, mode='pd', _sim=ACTUATOR_RATE),
+}
 #: every controller a sweep can run, by name
-ALL_CONTROLLERS = dict(CONTROLLERS, **ABLATIONS, **CHATTER)
+ALL_CONTROLLERS = dict(CONTROLLERS, **ABLATIONS, **CHATTER, **TAPS)
