@@ -2,12 +2,16 @@
 
 Usage (after ``source scripts/ros_env.sh``)::
 
-    nice -n 10 python scripts/chatter_variants.py VARIANTS_JSON SCENARIOS SEEDS [DURATION]
+    nice -n 10 python scripts/chatter_variants.py VARIANTS_JSON SCENARIOS SEEDS \
+        [DURATION [WORKERS]]
 
 ``VARIANTS_JSON``: name -> controller section (``_sim`` for simulator
-changes), e.g. ``'{"K0.5": {"velocity_observer_gain": 0.5}}'``; ``SCENARIOS``
+changes, ``_identifier`` for identifier overrides, ``_input_signal`` for the
+identifier's input, as in the sweep catalogue), e.g.
+``'{"K0.5": {"velocity_observer_gain": 0.5}}'``; ``SCENARIOS``
 comma-separated (``thesis_7_4_1,thesis_7_4_2``); ``SEEDS`` comma-separated;
-``DURATION`` [s] (default 10).  Prints the medians over the seeds: divergences,
+``DURATION`` [s] (default 10); ``WORKERS`` processes (default 2; 1 =
+serial).  Prints the medians over the seeds: divergences,
 true / own-estimate position RMS, dead-reckoning floor, per-joint dU RMS,
 power above 10 Hz, the share of samples at a limit, supervisor fallbacks.
 """
@@ -20,15 +24,17 @@ from multiprocessing import Pool
 import numpy as np
 
 from sernn_experiment.closed_loop import run_scenario
+from sernn_experiment.sweep import _identifier_changes
 
 
 def one(task):
     variants, name, scenario, seed, duration = task
     ctrl = dict(variants[name])
     sim = ctrl.pop('_sim', None)
+    ident = _identifier_changes(ctrl)
     try:
         metrics = run_scenario(scenario, seed=seed, controller=ctrl, duration=duration,
-                               sim=sim).metrics
+                               sim=sim, identifier=ident).metrics
     except Exception as error:       # a failed run is reported as diverged
         metrics = {'diverged': True, 'error': str(error)}
     return (name, scenario, seed), metrics
@@ -38,9 +44,13 @@ def main(argv):
     variants = json.loads(argv[0])
     scenarios, seeds = argv[1].split(','), [int(s) for s in argv[2].split(',')]
     duration = float(argv[3]) if len(argv) > 3 else 10.0
+    workers = int(argv[4]) if len(argv) > 4 else 2
     tasks = [(variants, n, c, s, duration) for n in variants for c in scenarios for s in seeds]
-    with Pool(2) as pool:
-        results = pool.map(one, tasks)
+    if workers > 1:
+        with Pool(workers) as pool:
+            results = pool.map(one, tasks)
+    else:
+        results = [one(task) for task in tasks]
     groups = collections.defaultdict(list)
     for (name, scenario, _), metrics in results:
         groups[(scenario, name)].append(metrics)
