@@ -167,3 +167,21 @@ def test_input_signal_is_checked_and_refused_for_the_nodes():
     sc = load_scenario('thesis_7_4_1').with_changes(identifier={'input_signal': 'commanded'})
     with pytest.raises(ValueError, match='input_signal'):
         identifier_parameters(sc)
+
+
+def test_snapshot_check_takes_the_taps_blocks_and_rejects_wrong_ones():
+    from sernn_node_common.message_checks import snapshot_problem
+    from sernn_node_common.weight_snapshot import encode_snapshot
+    net, ident, _ = _tapped_identifier(3, 2)          # B: 3 * 3 + 3 * 1 = 12 rows
+    good = ident.snapshot()
+    snap, cause = snapshot_problem(encode_snapshot(5, 0, good), 3, 3)
+    assert cause is None and snap['B'].shape == (12, 3)
+    np.testing.assert_array_equal(snap['delayed_input'].ravel(), good['delayed_input'])
+
+    def cause_of(**change):
+        blocks = {k: v for k, v in dict(good, **change).items() if v is not None}
+        return snapshot_problem(encode_snapshot(5, 0, blocks), 3, 3)[1]
+    assert cause_of(input_orders=np.array([2.0, 2.0])) == 'block_shape'    # B has 12 rows
+    assert cause_of(input_orders=np.array([3.0, 0.0])) == 'bound_orders'
+    assert cause_of(delayed_input=None) == 'missing_block'
+    assert cause_of(input_orders=None, delayed_input=None) == 'block_shape'  # order-1 B: 3 rows

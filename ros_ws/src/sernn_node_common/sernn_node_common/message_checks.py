@@ -119,8 +119,9 @@ def snapshot_problem(msg, n_outputs, n_inputs, weight_bound=None):
 
     Checks the layout (:func:`decode_snapshot`), duplicate block labels, the
     required blocks and their dimensions for ``n_outputs`` = P and
-    ``n_inputs`` = M (:data:`REQUIRED_BLOCKS`), the optional scaling blocks
-    (:func:`scales_problem`), and
+    ``n_inputs`` = M (:data:`REQUIRED_BLOCKS`; B with the rows of the
+    optional tapped-delay blocks, :func:`taps_problem`), the optional scaling
+    blocks (:func:`scales_problem`), and
     ``|w| <= weight_bound`` on A, B, C when given.
     """
     labels = [dim.label for dim in msg.layout.dim]
@@ -130,17 +131,50 @@ def snapshot_problem(msg, n_outputs, n_inputs, weight_bound=None):
         snapshot = decode_snapshot(msg)
     except SnapshotError:
         return None, 'layout'
+    n_delayed, problem = taps_problem(snapshot.matrices, n_outputs, n_inputs)
+    if problem:
+        return None, problem
     sizes = {'P': n_outputs, 'M': n_inputs, 1: 1}
     for name, (rows, cols) in REQUIRED_BLOCKS.items():
         if name not in snapshot.matrices:
             return None, 'missing_block'
-        if snapshot[name].shape != (sizes[rows], sizes[cols]):
+        # B: M rows for u(k), then the tapped delays' rows (sernn_ident.scaling)
+        expected = (sizes[rows] + (n_delayed if name == 'B' else 0), sizes[cols])
+        if snapshot[name].shape != expected:
             return None, 'block_shape'
         if weight_bound is not None and name != 'E_o' \
                 and np.abs(snapshot[name]).max() > weight_bound:
             return None, 'bound_weights'
     problem = scales_problem(snapshot.matrices, n_outputs, n_inputs)
     return (None, problem) if problem else (snapshot, None)
+
+
+#: The optional tapped-delay blocks (sernn_ident.scaling), both or none.
+TAP_BLOCKS = ('input_orders', 'delayed_input')
+
+
+def taps_problem(matrices, n_outputs, n_inputs):
+    """``(rows of d(k), cause or None)`` of the tapped-delay blocks of a snapshot.
+
+    Both or none (none: 0 rows, order 1); ``input_orders`` a column
+    ``[n_u, n_y]`` of integers >= 1; ``delayed_input`` a column of
+    ``M (n_u - 1) + P (n_y - 1)`` rows (:func:`sernn_ident.scaling.delayed_size`).
+    """
+    present = [name for name in TAP_BLOCKS if name in matrices]
+    if not present:
+        return 0, None
+    if len(present) != len(TAP_BLOCKS):
+        return 0, 'missing_block'
+    orders = np.asarray(matrices['input_orders'], dtype=float)
+    if orders.shape != (2, 1):
+        return 0, 'block_shape'
+    if np.any(orders < 1) or np.any(orders != np.round(orders)):
+        return 0, 'bound_orders'
+    n_u, n_y = (int(v) for v in orders.ravel())
+    rows = n_inputs * (n_u - 1) + n_outputs * (n_y - 1)
+    if np.shape(matrices['delayed_input']) != (rows, 1) or rows == 0:
+        return 0, 'block_shape'
+    return rows, None
 
 
 #: The optional signal-scaling blocks (sernn_ident.scaling), all or none, with their rows.
