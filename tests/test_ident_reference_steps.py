@@ -91,7 +91,12 @@ def test_step_equals_the_recorded_reference(name):
     stored = np.load(REFERENCE)
     got = record(name)
     keys = sorted(k[len(name) + 1:] for k in stored.files if k.startswith(name + '/'))
-    assert keys == sorted(got)
+    # the snapshot's tapped-delay blocks (issue 17) came after the recording
+    _, overrides, _, _ = CASES[name]
+    taps = overrides.get('order_u', 1) > 1 or overrides.get('order_y', 1) > 1
+    assert set(got) - set(keys) <= ({'snap_delayed_input', 'snap_input_orders'} if taps
+                                    else set())
+    assert set(keys) <= set(got)
     for key in keys:
         ref = stored[f'{name}/{key}']
         assert got[key].shape == ref.shape, key
