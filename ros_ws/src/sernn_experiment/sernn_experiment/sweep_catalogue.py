@@ -108,6 +108,8 @@ CHATTER = {
 #: issue 17: the LOQ law on an identifier with tapped input delays (order_u 2, 3), its input
 #: the /joint_states effort (``applied``) or the command (``cmd``), behind the actuator models
 _SOFT = dict(PD_SOFT_J3, preset='default')
+SUPERVISOR_TIGHT = {'supervisor_position_error': 0.05, 'supervisor_error_threshold': 0.3,
+                    'supervisor_hold_time': 1.0}
 TAPS = {
     'loq_default+taps2': {'preset': 'default', '_identifier': {'order_u': 2}},
     'loq_default+taps3': {'preset': 'default', '_identifier': {'order_u': 3}},
@@ -126,6 +128,11 @@ TAPS = {
                                                         _input_signal='commanded'),
     'loq_default+actuator_rate+pd_soft3': dict(_SOFT, _sim=ACTUATOR_RATE),
     'pd_soft3+actuator_lag': dict(_SOFT, mode='pd', _sim=ACTUATOR_LAG),
+    # a supervisor that falls back early (|Y - q_d| > 0.05 rad, running RMS of E_o > 0.3
+    # rad/s) and holds the safe law 1 s: it catches joint 3 behind the rate limit
+    'loq_default+supervisor_tight': dict(SUPERVISOR_TIGHT, preset='default'),
+    'loq_default+supervisor_tight+actuator+pd_soft3': dict(_SOFT, _sim=ACTUATOR,
+                                                           **SUPERVISOR_TIGHT),
     'pd_soft3+actuator_rate': dict(_SOFT, mode='pd', _sim=ACTUATOR_RATE),
 }
 #: every controller a sweep can run, by name
