@@ -54,6 +54,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from sernn_node_common.command import encode_command
+from sernn_node_common.executor import create_subscription_with_info
 from sernn_node_common.lifecycle import PublicationCounter, spin_node
 from sernn_node_common.message_checks import (FUTURE_WINDOW_S, QUIET_S, Rejections, StampOrder,
                                               joint_state_problem, snapshot_problem)
@@ -152,7 +153,8 @@ class LoqControllerNode(Node):
         self.estimate_pub = self.create_publisher(
             JointState, 'loq_controller/state_estimate', LOCKSTEP_QOS)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        self.create_subscription(JointState, 'joint_states', self.on_joint_states, LOCKSTEP_QOS)
+        create_subscription_with_info(self, JointState, 'joint_states', self.on_joint_states,
+                                      LOCKSTEP_QOS)
         self.create_subscription(Float64MultiArray, 'sernn/weights', self.on_weights,
                                  LOCKSTEP_QOS)
         self.create_timer(0.005, self.on_timeout_check, clock=self.wall)

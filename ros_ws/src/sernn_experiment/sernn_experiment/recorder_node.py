@@ -43,13 +43,14 @@ import threading
 import time
 
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
 from sernn_experiment.bag_writer import BagWriter
 from sernn_experiment.offered_qos import qos_profile_to_dict
+from sernn_node_common.executor import create_subscription_with_info, make_executor
 
 __all__ = ['BagRecorder', 'RecorderThread', 'import_message_type', 'main', 'recorder_command',
            'subscription_qos']
@@ -170,8 +171,8 @@ class BagRecorder(Node):
         if offers:
             self._add_to_bag(topic, type_name, offers)
         self._topic_types[topic] = type_name
-        self._topic_subscriptions[topic] = self.create_subscription(
-            message_type, topic, functools.partial(self._on_message, topic),
+        self._topic_subscriptions[topic] = create_subscription_with_info(
+            self, message_type, topic, functools.partial(self._on_message, topic),
             subscription_qos([o.qos_profile for o in offers]), raw=True)
         print(f'sernn_recorder: subscribed {topic} [{type_name}]', flush=True)
 
@@ -266,7 +267,7 @@ class RecorderThread:
 
     def __init__(self, output, topics, types=None, context=None, **options):
         self.node = BagRecorder(output, topics, types=types, context=context, **options)
-        self._executor = SingleThreadedExecutor(context=context)
+        self._executor = make_executor(context=context)
         self._executor.add_node(self.node)
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._spin, daemon=True, name='recorder')
@@ -386,7 +387,7 @@ def record_command(argv):
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, lambda *_: stop.set())
     node = None
-    executor = SingleThreadedExecutor()
+    executor = make_executor()
     try:
         node = BagRecorder(
             options.output, options.topics, types=options.types, node_name=options.node_name,

@@ -155,7 +155,7 @@ class Progress:
 
     def __init__(self, domain_id, duration, stream=sys.stdout):
         import rclpy
-        from rclpy.executors import SingleThreadedExecutor
+        from sernn_node_common.executor import make_executor
         from rclpy.qos import QoSProfile, ReliabilityPolicy
         from rosgraph_msgs.msg import Clock
 
@@ -168,7 +168,7 @@ class Progress:
         self.node.create_subscription(
             Clock, '/clock', self._on_clock,
             QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT))
-        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor = make_executor(context=self.context)
         self.executor.add_node(self.node)
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, daemon=True)

@@ -83,6 +83,7 @@ from sernn_ident.guarded_step import GuardedIdentifier
 from sernn_ident.network import build_network
 from sernn_ident.node_parameters import PARAMETERS
 from sernn_ident.weights import initial_weights
+from sernn_node_common.executor import create_subscription_with_info
 from sernn_node_common.lifecycle import PublicationCounter, spin_node
 from sernn_node_common.ros_parameters import (NodeParameterError, add_set_callback,
                                               declare_table, warn_undeclared)
@@ -223,8 +224,8 @@ class SernnIdentNode(Node):
                 self.get_logger().warn(
                     f'no publisher of {self.reference_topic} after {waited:.1f} s '
                     '(reference_timeout): taking /joint_states without one')
-        self.state_subscription = self.create_subscription(
-            JointState, 'joint_states', self.on_joint_states, self._state_qos)
+        self.state_subscription = create_subscription_with_info(
+            self, JointState, 'joint_states', self.on_joint_states, self._state_qos)
 
     # -- measurement validation ----------------------------------------------
 

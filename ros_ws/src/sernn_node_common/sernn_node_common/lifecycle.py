@@ -23,9 +23,10 @@ import signal
 import sys
 
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.signals import SignalHandlerOptions
 
+from .executor import make_executor
 from .parameter_table import ParameterError
 from .ros_parameters import NodeParameterError
 
@@ -73,7 +74,7 @@ def spin_node(node_class, name, args=None):
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     code = EXIT_OK
-    executor = SingleThreadedExecutor()
+    executor = make_executor()
     try:
         node = node_class()
         executor.add_node(node)
