@@ -16,7 +16,6 @@ import os
 import signal
 
 import numpy as np
-import pytest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
@@ -44,11 +43,6 @@ def _longest_hold(efforts):
     return best, value
 
 
-@pytest.mark.skipif(
-    os.environ.get('SERNN_REALTIME_PAUSE') != '1',
-    reason='opt-in (SERNN_REALTIME_PAUSE=1): in a fresh-clone CI run with a CPU-bound process '
-           'beside it the effort on /puma/ground_truth never repeated while the controller was '
-           'SIGSTOPped (longest hold 1 sample, not understood yet; issue 10 stays open)')
 def test_a_paused_controller_is_held_counted_and_warned(launch, test_node, tmp_path):
     statistics = tmp_path / 'puma_sim.json'
     truth = test_node.collect('/puma/ground_truth', JointState, depth=100000)
@@ -65,26 +59,41 @@ def test_a_paused_controller_is_held_counted_and_warned(launch, test_node, tmp_p
     wait_for(lambda: any(_values(m).get('state') == 'running' for m in diagnostics.messages
                          if m.status[0].name == 'puma_sim'), STARTUP,
              what='the sim running on the controller')
+    # the collectors matched and receiving before the stop: a command sent before the
+    # test's subscription matched never reaches it (volatile), and may be the held one
+    test_node.wait_for_match(commands, STARTUP)
+    test_node.wait_for_match(truth, STARTUP)
+    commands.wait_for_count(len(commands) + 10, STARTUP, what='commands')
+    truth.wait_for_count(len(truth) + 10, STARTUP, what='states')
+
+    def held_effort():
+        """(length, value) of the longest run of one effort in the newest 300 states
+        (not the zeros applied before the first command)."""
+        length, value = _longest_hold([np.array(m.effort) for m in truth.messages[-300:]])
+        return (length, value) if value is not None and value.any() else (0, None)
+
+    def held_long_enough():
+        hold = held_effort()
+        return hold if hold[0] >= PAUSED_SAMPLES else None
+
     os.kill(controller.process.pid, signal.SIGSTOP)
     try:
-        start = len(truth)
-        wait_for(lambda: len(truth) >= start + PAUSED_SAMPLES, STARTUP,
-                 what='states while the controller is stopped')
-        sent_before = [np.array(m.data) for m in commands.messages]
+        # the hold rule: the last command keeps acting while none arrives.  Waited for on
+        # the states themselves: under load the test's collectors lag the sim by more than
+        # PAUSED_SAMPLES (once 2 states received when the sim had sent 5000), so neither
+        # a count of received states nor their index marks the stop
+        length, held = wait_for(held_long_enough, STARTUP, interval=0.1,
+                                what=f'{PAUSED_SAMPLES} states with one held effort')
     finally:
         os.kill(controller.process.pid, signal.SIGCONT)
-    wait_for(lambda: len(truth) >= start + PAUSED_SAMPLES + 50, STARTUP,
+    # the held torque is a command the controller sent (the last one or two may reach
+    # this collector only once the controller runs again: stopped mid-delivery)
+    wait_for(lambda: any(np.array_equal(held, np.array(m.data)) for m in commands.messages),
+             STARTUP, interval=0.1, what=f'a command equal to the held effort {held}')
+    resumed = len(truth)
+    wait_for(lambda: len(truth) >= resumed + 50, STARTUP,
              what='states after the controller resumed')
     sim.stop()
-    efforts = [np.array(m.effort) for m in truth.messages[start - 5:]]
-    length, held = _longest_hold(efforts)
-    # the hold rule: the last command keeps acting while none arrives
-    # (a command or two may have been in flight when it stopped)
-    assert length >= PAUSED_SAMPLES - 3, length
-    # the held torque is a command the controller sent before it stopped (on a loaded
-    # machine the test's collector may still be behind on the last few of them)
-    sent = [np.array(m.data) for m in commands.messages]
-    assert any(np.array_equal(held, c) for c in sent[:len(sent_before) + 5]), held
     counters = json.loads(statistics.read_text())['realtime']
     assert counters['held_commands'] >= length - 1
     assert counters['missed_deadlines'] >= counters['held_commands']
