@@ -44,3 +44,16 @@ def test_table_ratio_is_the_medians_ratio():
     last = table(rows).splitlines()[-1]
     assert last.startswith(f'recorded lockstep / bare ring: {200 / 500:.3f}')
     assert f'{np.float64(300 / 500):.3f}' in last
+
+
+def test_one_table_per_executor_each_with_its_own_medians():
+    rows = [{'executor': e, 'ring_rounds_per_s': r, 'lockstep_samples_per_s': s,
+             'in_process_samples_per_s': 1000.0}
+            for e, r, s in (('events', 900, 450), ('single_threaded', 300, 60),
+                            ('events', 1000, 600), ('single_threaded', 400, 100))]
+    text = table(rows)
+    ratios = [line for line in text.splitlines() if line.startswith('recorded lockstep /')]
+    assert 'loop, executor events' in text and 'loop, executor single_threaded' in text
+    # events: medians 950 and 525; single_threaded: 350 and 80
+    assert ratios[0].startswith(f'recorded lockstep / bare ring: {525 / 950:.3f}')
+    assert ratios[1].startswith(f'recorded lockstep / bare ring: {80 / 350:.3f}')

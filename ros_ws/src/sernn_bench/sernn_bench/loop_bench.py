@@ -18,7 +18,10 @@ process), so that load on the machine falls on all three alike:
 
 Printed: each repeat's three rates, their medians and the ratio of the
 recorded loop's samples/s to the ring's rounds/s; the load average before
-and after.
+and after.  ``--executors events,single_threaded`` measures the ring and the
+recorded loop under each executor of :mod:`sernn_node_common.executor`
+(``SERNN_EXECUTOR`` for every process), interleaved within each repeat: a
+table per executor (the in-process loop has none and is measured once).
 """
 
 import json
@@ -138,34 +141,53 @@ def in_process(duration):
     return {'samples': n, 'samples_per_s': n / wall}
 
 
-def measure(args, out):
-    """``args.repeats`` x (ring, recorded loop, in process); rows of rates."""
+def measure(args, out, executors):
+    """``args.repeats`` x (executors x (ring, recorded loop), in process); rows of rates."""
     rows = []
-    for r in range(args.repeats):
-        ring_report = ring(args.rounds, args.warmup, out / f'ring_{r}')
-        sim = ring_report['sim']
-        if sim['mismatched'] or sim['rounds'] != args.rounds:
-            raise RingError(f'ring miscounted: {ring_report}')
-        loop = lockstep(args.duration, out / f'lockstep_{r}')
-        inproc = in_process(args.duration)
-        rows.append({'repeat': r, 'ring_rounds_per_s': sim['rounds_per_s'],
-                     'ring_rounds': sim['measured'],
-                     'lockstep_samples_per_s': loop['samples_per_s'],
-                     'lockstep_samples': loop['samples'],
-                     'in_process_samples_per_s': inproc['samples_per_s']})
-        print(f'[loop] repeat {r + 1}/{args.repeats}: ring {sim["rounds_per_s"]:.0f} rounds/s, '
-              f'lockstep {loop["samples_per_s"]:.0f} samples/s, in process '
-              f'{inproc["samples_per_s"]:.0f} samples/s', flush=True)
+    previous = os.environ.get('SERNN_EXECUTOR')
+    try:
+        for r in range(args.repeats):
+            inproc = in_process(args.duration)
+            for executor in executors:
+                os.environ['SERNN_EXECUTOR'] = executor      # inherited by every process
+                tag = f'{executor}_{r}'
+                ring_report = ring(args.rounds, args.warmup, out / f'ring_{tag}')
+                sim = ring_report['sim']
+                if sim['mismatched'] or sim['rounds'] != args.rounds:
+                    raise RingError(f'ring miscounted: {ring_report}')
+                loop = lockstep(args.duration, out / f'lockstep_{tag}')
+                rows.append({'repeat': r, 'executor': executor,
+                             'ring_rounds_per_s': sim['rounds_per_s'],
+                             'ring_rounds': sim['measured'],
+                             'lockstep_samples_per_s': loop['samples_per_s'],
+                             'lockstep_samples': loop['samples'],
+                             'in_process_samples_per_s': inproc['samples_per_s']})
+                print(f'[loop] repeat {r + 1}/{args.repeats}, executor {executor}: ring '
+                      f'{sim["rounds_per_s"]:.0f} rounds/s, lockstep '
+                      f'{loop["samples_per_s"]:.0f} samples/s, in process '
+                      f'{inproc["samples_per_s"]:.0f} samples/s', flush=True)
+    finally:
+        if previous is None:
+            os.environ.pop('SERNN_EXECUTOR', None)
+        else:
+            os.environ['SERNN_EXECUTOR'] = previous
     return rows
 
 
 def table(rows):
-    """Medians (and per repeat) of the three rates and the lockstep / ring ratio."""
+    """Per executor: medians (and per repeat) of the three rates, lockstep / ring ratio."""
+    executors = list(dict.fromkeys(r.get('executor', '') for r in rows))
+    return '\n'.join(_table([r for r in rows if r.get('executor', '') == e], e)
+                     for e in executors)
+
+
+def _table(rows, executor):
     ring_rate = float(np.median([r['ring_rounds_per_s'] for r in rows]))
     loop_rate = float(np.median([r['lockstep_samples_per_s'] for r in rows]))
     inproc = float(np.median([r['in_process_samples_per_s'] for r in rows]))
     each = lambda key: ', '.join(f'{r[key]:.0f}' for r in rows)  # noqa: E731
-    lines = [f'{"loop":58s} {"median":>9s}  unit        repeats',
+    lines = [f'{"loop, executor " + executor if executor else "loop":58s} {"median":>9s}  '
+             'unit        repeats',
              f'{"bare 3-process rclpy ring (same types, QoS, executor)":58s} {ring_rate:9.0f}  '
              f'rounds/s    {each("ring_rounds_per_s")}',
              f'{"recorded lockstep loop over DDS (" + SCENARIO + ")":58s} {loop_rate:9.0f}  '
@@ -188,7 +210,14 @@ def main(args):
           f'{SCENARIO} {args.duration:g} s recorded and in process; load average '
           f'{load_before[0]:.2f} {load_before[1]:.2f} {load_before[2]:.2f}; files in {out}',
           flush=True)
-    rows = measure(args, out)
+    from sernn_node_common.executor import EXECUTORS, executor_name
+    executors = args.executors.split(',') if args.executors else [executor_name()]
+    unknown = [e for e in executors if e not in EXECUTORS]
+    if unknown:
+        print(f'sernn-bench loop: --executors {args.executors!r}: {unknown} not in '
+              f'{list(EXECUTORS)}', file=sys.stderr)
+        return 2
+    rows = measure(args, out, executors)
     load_after = os.getloadavg()
     text = table(rows)
     print(text)
@@ -209,6 +238,9 @@ def add_parser(sub):
     lp.add_argument('--warmup', type=int, default=50,
                     help='ring rounds not timed (default 50)')
     lp.add_argument('--repeats', type=int, default=1, help='interleaved repeats (default 1)')
+    lp.add_argument('--executors', default=None,
+                    help='comma-separated executors to measure, interleaved (events, '
+                    'single_threaded; default: SERNN_EXECUTOR or events)')
     lp.add_argument('--out', default=None, help='folder for the bags and logs (default: a '
                     'new temporary folder)')
     return lp
