@@ -402,10 +402,12 @@ class PumaSimNode(Node):
         truth.position = array.array('d', sim.q.tobytes())
         truth.velocity = array.array('d', sim.qd.tobytes())
         truth.effort = array.array('d', effort)
-        self.counter.publish(self.clock_pub, Clock(clock=stamp))
-        self.counter.publish(self.truth_pub, truth)
+        # /joint_states first: it starts the identifier's and the controller's work
+        # (each publish costs 0.1-0.2 ms of this process)
         self._measured = measured     # resent (/joint_states only) while u(k) is missing
         self.counter.publish(self.state_pub, measured)
+        self.counter.publish(self.clock_pub, Clock(clock=stamp))
+        self.counter.publish(self.truth_pub, truth)
 
     def write_statistics(self):
         """Messages published per topic, to ``statistics_file`` (JSON), if set."""

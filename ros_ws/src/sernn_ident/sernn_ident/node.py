@@ -391,19 +391,19 @@ class SernnIdentNode(Node):
         stamp = msg.header.stamp
         yhat = self.identifier.step(y, u_previous if self.previous_effort is not None else None,
                                     y_des=y_des)
-        if yhat is not None:
-            # yhat(k) from x_o(k-1) = [y(k-1); u(k-1); E_o(k-1)]
-            self._publish_prediction(self.pending_prediction, yhat)
         if self.identifier.recovered:
             self.get_logger().error(
                 f'estimator diverged at sample {self.samples}; restored the last good '
                 f'state ({self.recoveries} recoveries)')
         self.previous_effort = u_previous
-        self.pending_prediction = stamp
+        prediction_stamp, self.pending_prediction = self.pending_prediction, stamp
         if self.net.sample_count > 1:
             self.errors.append(float(np.sqrt(np.mean(self.net.prediction_error ** 2))))
             del self.errors[:-self.params['error_window']]
-        self._publish_snapshot(stamp_to_ns(stamp))
+        self._publish_snapshot(stamp_to_ns(stamp))      # first: the controller waits for it
+        if yhat is not None:
+            # yhat(k) from x_o(k-1) = [y(k-1); u(k-1); E_o(k-1)]
+            self._publish_prediction(prediction_stamp, yhat)
 
     def _publish_snapshot(self, stamp_ns, flagged=False):
         """The snapshot of the sample stamped ``stamp_ns`` (header sample = count so far)."""
