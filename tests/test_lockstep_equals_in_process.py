@@ -11,6 +11,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from sernn_experiment.closed_loop import run
+from sernn_node_common.command import command_header
 from sernn_experiment.node_params import write_node_params
 from sernn_experiment.scenario import load_scenario
 
@@ -35,7 +36,22 @@ def run_over_dds(launch, test_node, scenario, directory, test_readers=1):
     commands.wait_for_count(samples, timeout=30.0, what='commands')
     for node in nodes:
         node.stop()
-    return np.array([m.data for m in commands.messages]), states.messages
+    return first_per_stamp(commands.messages), states.messages
+
+
+def first_per_stamp(messages):
+    """The torques of the first command for each answered stamp, in order.
+
+    (The controller sends its command again when the sim resends a state whose
+    command is missing, after 0.5 s: a loaded machine makes such repeats.)
+    """
+    seen, torques = set(), []
+    for msg in messages:
+        stamp, _ = command_header(msg)
+        if stamp not in seen:
+            seen.add(stamp)
+            torques.append(msg.data)
+    return np.array(torques)
 
 
 @pytest.mark.parametrize('name', ['thesis_7_4_2', 'thesis_7_4_1'])

@@ -4,6 +4,7 @@ Each topic of the README's table ("Topics") is checked for messages that carry w
 table says, and the check is shown to fail when one node is not started.
 """
 
+import numpy as np
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from rosgraph_msgs.msg import Clock
@@ -73,7 +74,11 @@ def test_messages_flow_on_every_topic(launch, test_node):
     joint_states = collectors['/joint_states'].messages
     assert len(joint_states[0].velocity) == 3 and len(joint_states[0].effort) == 3
     stamps = [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in joint_states]
-    assert stamps == sorted(set(stamps)), 'states must arrive once each, in order'
+    # in order, none missing; a state may come twice: the sim resends state k while
+    # u(k) is missing for 0.5 s (README "Timing"), which a loaded machine can cause
+    distinct = sorted(set(stamps))
+    assert stamps == sorted(stamps), 'states must arrive in order'
+    assert np.all(np.diff(distinct) == 10_000_000), 'no state may be missing'
     # Every snapshot belongs to a state the sim published, with all of A, B, C, E_o.
     for msg in collectors['/sernn/weights'].messages[:20]:
         snapshot = decode_snapshot(msg)
