@@ -7,7 +7,7 @@ Every expected number is derived by hand in the comments.
 import numpy as np
 import pytest
 from loq_controller.controller import ControllerConfig, LoqController
-from loq_controller.delay_compensation import positions_ahead, predict_velocity
+from loq_controller.delay_compensation import OneSampleAhead, positions_ahead, predict_velocity
 from loq_controller.references import Reference
 from puma_sim.command_latch import CommandLatch
 from sernn_experiment.realtime_timing import realtime_timing
@@ -80,6 +80,31 @@ def test_one_sample_ahead_prediction_by_hand():
     Y1, Y2 = positions_ahead(np.array([1.0]), np.array([2.0]), np.array([4.0]), 0.1)
     # Y(k+1) = 1 + 0.05 (2 + 4) = 1.3; Y(k+2) = 1 + 0.05 * 2 + 0.15 * 4 = 1.7
     assert (Y1[0], Y2[0]) == (pytest.approx(1.3), pytest.approx(1.7))
+
+
+def test_which_joints_use_the_model_compare_and_threshold():
+    act = Activation(1.0, 3.0)
+    # A = C = 0: the model's ydot_hat(k+1) = 3 tanh(0.5 B^T u) = 3 tanh([0.2, 0.1]) whatever y
+    snapshot = {'A': np.zeros((2, 2)), 'B': np.diag([0.4, 0.2]), 'C': np.zeros((2, 2)),
+                'E_o': np.zeros(2)}
+    u = np.array([1.0, 1.0])
+    p = 3.0 * np.tanh(np.array([0.2, 0.1]))
+    # joint 1: model error 0.2 (above the threshold 0.1), holding's 0.5;
+    # joint 2: model error 0.05 (below it), holding's 0.01
+    y1 = p + np.array([0.2, 0.05])
+    y0 = y1 - np.array([0.5, 0.01])
+    chosen = {}
+    for trust in ('compare', 'threshold'):
+        # window = Ts: the running means are the last squared errors
+        ahead = OneSampleAhead(act, Ts=0.01, window=0.01, threshold=0.1, trust=trust)
+        np.testing.assert_array_equal(ahead.predict(snapshot, y0, u), y0)   # no error yet
+        chosen[trust] = ahead.predict(snapshot, y1, u)
+    # compare: the model where its error is below holding's (joint 1), else held
+    np.testing.assert_allclose(chosen['compare'], [p[0], y1[1]])
+    # threshold: the model where its error RMS is below 0.1 (joint 2), else held
+    np.testing.assert_allclose(chosen['threshold'], [y1[0], p[1]])
+    with pytest.raises(ValueError, match="trust='both'"):
+        OneSampleAhead(act, 0.01, 0.01, 0.1, trust='both')
 
 
 def _pd_controller(delay_compensation):

@@ -179,6 +179,11 @@ class ControllerConfig:
         snapshot's model from u(k-1) (:mod:`.delay_compensation`; the command
         acts one sample late in realtime); ``auto``: ``predict`` when the
         node runs with ``loop_mode: realtime``, else (and in the core) ``none``.
+    delay_trust : str
+        With ``predict``, when a joint's prediction is the model's (else its
+        velocity is held): ``compare``, while the model's recent one-step error
+        is below holding's; ``threshold``, while its RMS is below
+        ``startup_error_threshold`` (the first reading).
     """
 
     mode: str = 'loq'
@@ -238,6 +243,7 @@ class ControllerConfig:
     dither_time: float = 0.0
     dither_seed: int = 0
     delay_compensation: str = 'auto'
+    delay_trust: str = 'compare'
 
     def __post_init__(self):
         self.validate()
@@ -365,7 +371,7 @@ class LoqController:
         self._to_identifier_units = None
         self._delayed_next = None        # d(k+1) of the tapped delays (delay compensation)
         self.ahead = OneSampleAhead(self.activation, cfg.Ts, cfg.error_window,
-                                    cfg.startup_error_threshold)
+                                    cfg.startup_error_threshold, trust=cfg.delay_trust)
         self._k_expected = 0
         self.nonfinite_count = 0
         self.missing_snapshot_count = 0

@@ -30,6 +30,10 @@ from sernn_ident.scaling import shift_delayed, snapshot_scales, snapshot_taps, s
 #: with ``loop_mode: realtime``, else ``none`` (the core alone: ``none``).
 DELAY_COMPENSATIONS = ('auto', 'none', 'predict')
 
+#: Values of ``delay_trust`` (when a joint's prediction is the model's, see
+#: :class:`OneSampleAhead`).
+DELAY_TRUSTS = ('compare', 'threshold')
+
 
 def predict_velocity(snapshot, ydot, u, activation):
     """ydot_hat(k+1) of the snapshot's model for ``ydot`` = ydot(k), ``u`` acting over k -> k+1.
@@ -87,21 +91,36 @@ def positions_ahead(Y, ydot, ydot_next, Ts):
 class OneSampleAhead:
     """ydot_hat(k+1), per joint from the model where it has predicted well, else held.
 
+    ``trust``: ``compare`` (default) uses a joint's model prediction while its
+    running mean-square one-step error is below that of holding the velocity,
+    (ydot(k) - ydot(k-1))^2 with the same time constant; ``threshold`` while
+    its running RMS is below ``threshold``.  (With ``threshold`` a joint whose
+    error rose above it was held, uncompensated, which made it worse: the
+    light joint 3 of the PUMA then oscillated until the supervisor fell back.)
+
     Parameters
     ----------
     activation : Activation
     Ts, window : float
-        Sampling period and time constant of the running RMS [s].
+        Sampling period and time constant of the running means [s].
     threshold : float
-        Running RMS of the model's one-step error below which it is used [rad/s].
+        ``trust: threshold``: running RMS of the model's one-step error below
+        which it is used [rad/s].
+    trust : str
+        One of :data:`DELAY_TRUSTS`.
     """
 
-    def __init__(self, activation, Ts, window, threshold):
+    def __init__(self, activation, Ts, window, threshold, trust='compare'):
+        if trust not in DELAY_TRUSTS:
+            raise ValueError(f'trust={trust!r} is not allowed: one of {DELAY_TRUSTS}')
         self.activation = activation
         self.lam = min(1.0, Ts / window)
         self.threshold = threshold
+        self.trust = trust
         self.mean_square = None           # running mean of (ydot - ydot_hat(k|k-1))^2
+        self.hold_square = None           # running mean of (ydot(k) - ydot(k-1))^2
         self._predicted = None            # the model's ydot_hat(k+1) of the last call
+        self._previous = None             # ydot(k-1)
 
     def predict(self, snapshot, ydot, u):
         """ydot_hat(k+1) for ydot = ydot(k), u acting over k -> k+1 (module docstring)."""
@@ -113,7 +132,16 @@ class OneSampleAhead:
                 self.mean_square + self.lam * (error - self.mean_square)
         self._predicted = None if snapshot is None else predict_velocity(
             snapshot, ydot, u, self.activation)
+        if self._previous is not None:
+            # h^2 <- h^2 + lam ((ydot(k) - ydot(k-1))^2 - h^2)
+            held = (ydot - self._previous) ** 2
+            self.hold_square = held if self.hold_square is None else \
+                self.hold_square + self.lam * (held - self.hold_square)
+        self._previous = ydot.copy()
         if self._predicted is None or self.mean_square is None:
             return ydot.copy()
-        trusted = np.sqrt(self.mean_square) < self.threshold
+        if self.trust == 'compare':
+            trusted = self.mean_square < self.hold_square
+        else:
+            trusted = np.sqrt(self.mean_square) < self.threshold
         return np.where(trusted, self._predicted, ydot)

@@ -12,7 +12,7 @@ import dataclasses
 
 from sernn_node_common.parameter_table import STATISTICS_FILE, ParameterSpec
 
-from .delay_compensation import DELAY_COMPENSATIONS
+from .delay_compensation import DELAY_COMPENSATIONS, DELAY_TRUSTS
 
 MODES = ('loq', 'pd', 'computed_torque')
 PRESET_NAMES = ('default', 'thesis')
@@ -139,6 +139,10 @@ CONFIG_PARAMETERS = (
           'predict: for the state at k+1 predicted with the identified model (the command '
           'acts one sample late in realtime); auto: predict with loop_mode realtime, else none',
           choices=DELAY_COMPENSATIONS),
+    _spec('delay_trust', 'string', 'with predict, when a joint uses the model\'s prediction '
+          '(else its velocity is held): compare, while the model\'s recent one-step error is '
+          'below holding\'s; threshold, while its RMS is below startup_error_threshold',
+          choices=DELAY_TRUSTS),
 )
 
 NODE_PARAMETERS = (
