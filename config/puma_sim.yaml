@@ -95,6 +95,9 @@
     safe_stop: brake
     # lockstep: subscribers to the state topic to wait for before publishing state 0
     min_state_subscribers: 1
+    # lockstep: subscribers to the ground-truth and clock topics to wait for as well (1 when a
+    # recorder records the run)
+    min_truth_subscribers: 0
     # lockstep: wall time [s] to wait for min_state_subscribers and a command publisher before
     # publishing state 0 anyway (with a warning); 0 = wait forever
     startup_timeout: 20.0

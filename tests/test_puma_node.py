@@ -18,6 +18,7 @@ import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
+from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
@@ -235,6 +236,22 @@ def test_lockstep_startup_timeout_publishes_state_0_without_controller(launch, t
     assert 'startup_timeout' in process.output()
     stalled = [m for m in diagnostics.messages if m.status[0].message.startswith('waiting for')]
     assert all(_diag(m)['sample'] == '0' for m in stalled)
+
+
+def test_lockstep_waits_for_its_ground_truth_reader(launch, test_node):
+    """min_truth_subscribers 1: a state reader and a commander are not enough; state 0
+    goes out once /puma/ground_truth and /clock have a reader (a recorder's, in a run)."""
+    controller = LockstepController(test_node, torque_sequence(60))
+    process = launch('puma_sim', 'puma_sim',
+                     params=dict(BASE, min_truth_subscribers=1, diagnostics_period=0.05))
+    wait_for(lambda: 'ground truth and clock 0 of 1' in process.output(), STARTUP,
+             what='the sim saying it waits for a ground-truth reader')
+    assert controller.received() == []
+    truth = test_node.collect('/puma/ground_truth', JointState)
+    test_node.collect('/clock', Clock)
+    wait_for(lambda: len(controller.received()) >= 51 and len(truth) >= 51, STARTUP,
+             what='the run once its ground truth is read')
+    assert stamp_to_ns(truth.messages[0].header.stamp) == 0      # none published before
 
 
 def test_bad_parameter_exits_non_zero_naming_it(launch):

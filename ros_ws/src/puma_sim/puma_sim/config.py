@@ -155,6 +155,9 @@ def parameter_specs(arm_model='puma3', arm=None):
         S('min_state_subscribers', 'int', 1,
           'lockstep: subscribers to the state topic to wait for before publishing state 0',
           low=0, high=100),
+        S('min_truth_subscribers', 'int', 0,
+          'lockstep: subscribers to the ground-truth and clock topics to wait for as well '
+          '(1 when a recorder records the run)', low=0, high=100),
         S('startup_timeout', 'double', 20.0,
           'lockstep: wall time [s] to wait for min_state_subscribers and a command publisher '
           'before publishing state 0 anyway (with a warning); 0 = wait forever',
@@ -215,6 +218,7 @@ class SimulatorConfig:
     command_timeout: float = None
     safe_stop: str = None
     min_state_subscribers: int = None
+    min_truth_subscribers: int = None
     startup_timeout: float = None
     diagnostics_period: float = None
     _validated: bool = field(default=False, repr=False, compare=False)

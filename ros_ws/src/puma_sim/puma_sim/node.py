@@ -49,7 +49,9 @@ Modes
        ``startup_timeout`` wall seconds have passed (0 = no limit; then with
        a warning), and publish state 0.  State 0 is published once: a node
        that subscribes later misses it (so set ``min_state_subscribers`` to
-       the number of consumers, e.g. 3 for identifier, controller, recorder).
+       the number of consumers, e.g. 3 for identifier, controller, recorder,
+       and ``min_truth_subscribers`` to 1 for a recorder: the graph can show
+       its ground-truth subscription only after its state subscription).
     2. **Which command is u(k)**: the first valid command whose stamp is
        state k's stamp, from the bound source.  The source is bound by the
        first such command; a command of another source is rejected
@@ -294,10 +296,17 @@ class PumaSimNode(Node):
             publisher.get_subscription_count() >= self.count_subscribers(publisher.topic_name)
             for publisher in (self.state_pub, self.truth_pub, self.clock_pub, self.diag_pub))
 
+    def _truth_readers(self):
+        """Matched subscribers of both the ground-truth and the clock topic (the fewer)."""
+        return min(self.truth_pub.get_subscription_count(),
+                   self.clock_pub.get_subscription_count())
+
     def _lockstep_startup(self):
         subscribers = self.state_pub.get_subscription_count()
         commanders = self.command_sub.get_publisher_count()
+        truth_readers = self._truth_readers()
         ready = (subscribers >= self.config.min_state_subscribers and commanders >= 1
+                 and truth_readers >= self.config.min_truth_subscribers
                  and self._subscribers_matched())
         waited = time.monotonic() - self._start_wall
         if not ready and not (0 < self.config.startup_timeout < waited):
@@ -306,8 +315,10 @@ class PumaSimNode(Node):
             self.get_logger().warn(
                 f'startup_timeout: after {waited:.1f} s, {self.state_pub.topic_name} has '
                 f'{subscribers} subscriber(s) (want {self.config.min_state_subscribers}) and '
-                f'{self.command_sub.topic_name} {commanders} publisher(s) (want 1): '
-                'publishing state 0 anyway; waiting for u(0)')
+                f'{self.command_sub.topic_name} {commanders} publisher(s) (want 1); '
+                f'ground truth and clock {truth_readers} (want '
+                f'{self.config.min_truth_subscribers}): publishing state 0 anyway; '
+                'waiting for u(0)')
         self.startup_timer.cancel()
         self._started = True
         self._state = 'running'
@@ -431,15 +442,19 @@ class PumaSimNode(Node):
         # diagnostics_period of sim time, so that equal runs give equal messages
         stalled = self.sim.k == self._k_at_timer
         self._k_at_timer = self.sim.k
+        truth_readers = self._truth_readers()
         if not self._started and (
                 self.state_pub.get_subscription_count() < self.config.min_state_subscribers
+                or truth_readers < self.config.min_truth_subscribers
                 or not self._subscribers_matched()):
             # Reported once its readers (a recorder's too) are matched: on the console
             # until then, so that a recorded run's diagnostics are all in its bag.
             self.get_logger().info(
                 f'waiting: {self.state_pub.topic_name} has '
                 f'{self.state_pub.get_subscription_count()} of '
-                f'{self.config.min_state_subscribers} subscribers', throttle_duration_sec=5.0)
+                f'{self.config.min_state_subscribers} subscribers, ground truth and clock '
+                f'{truth_readers} of {self.config.min_truth_subscribers}',
+                throttle_duration_sec=5.0)
             return
         if self.config.mode == 'realtime' or stalled or not self._started:
             self._publish_diagnostics(stalled=stalled and self._started)

@@ -36,7 +36,7 @@ def _as_ros_values(specs, values, n):
     return ros
 
 
-def sim_parameters(scenario, state_readers=2):
+def sim_parameters(scenario, state_readers=2, truth_readers=0):
     """``puma_sim`` parameters of ``scenario`` (noise seed, duration; its ``sim.mode``,
     lockstep unless the scenario says realtime)."""
     from puma_sim.config import arm_of, parameter_specs
@@ -44,7 +44,8 @@ def sim_parameters(scenario, state_readers=2):
     params = _as_ros_values(parameter_specs(scenario.sim.get('arm_model', 'puma3'), arm),
                             scenario.sim, arm.n)
     params.update(duration=float(scenario.duration), mode=params.get('mode', 'lockstep'),
-                  min_state_subscribers=int(state_readers))
+                  min_state_subscribers=int(state_readers),
+                  min_truth_subscribers=int(truth_readers))
     if 'joint_names' not in params:
         params['joint_names'] = list(arm.joint_names)
     return params
@@ -82,7 +83,8 @@ def controller_parameters(scenario, reference_file, sim_params_file=None):
     return params
 
 
-def write_node_params(scenario, directory, state_readers=2, statistics_dir=None):
+def write_node_params(scenario, directory, state_readers=2, statistics_dir=None,
+                      truth_readers=0):
     """Write ``puma_sim.yaml``, ``sernn_ident.yaml``, ``loq_controller.yaml`` and
     ``reference.yaml`` for ``scenario`` into ``directory``; return their paths.
 
@@ -91,6 +93,9 @@ def write_node_params(scenario, directory, state_readers=2, statistics_dir=None)
     state_readers : int
         Subscribers of ``/joint_states`` the sim waits for before state 0
         (identifier + controller, + recorder, + test node).
+    truth_readers : int
+        Subscribers of ``/puma/ground_truth`` and ``/clock`` it waits for as well
+        (1: a recorder).
     statistics_dir : path, optional
         If given, each node writes its publication counts there at exit.
     """
@@ -100,7 +105,7 @@ def write_node_params(scenario, directory, state_readers=2, statistics_dir=None)
              for name in ('puma_sim', 'sernn_ident', 'loq_controller', 'reference')}
     paths['reference'].write_text(yaml.safe_dump({'reference': scenario.absolute_reference()}))
     params = {
-        'puma_sim': sim_parameters(scenario, state_readers),
+        'puma_sim': sim_parameters(scenario, state_readers, truth_readers),
         'sernn_ident': identifier_parameters(scenario),
         'loq_controller': controller_parameters(scenario, paths['reference'].resolve(),
                                                 paths['puma_sim'].resolve()),

@@ -317,7 +317,7 @@ def run_experiment(scenario, out, force=False, stream=sys.stdout):
     user_domain()                       # a bad ROS_DOMAIN_ID fails before any folder is made
     out = _prepare(out, force)
     say = lambda text: print(text, file=stream, flush=True)  # noqa: E731
-    paths = write_node_params(scenario, out / 'params', state_readers=3,
+    paths = write_node_params(scenario, out / 'params', state_readers=3, truth_readers=1,
                               statistics_dir=out / 'statistics')
     processes = []
     with experiment_domain() as (domain, origin):
