@@ -93,7 +93,8 @@ def _loop(context):
     files, actions = _params_files(context, arg)
     remappings = [('/clock', f'{ns}/clock')] if ns else []
     record = _truthy(arg('record'))
-    sim_overrides = {'mode': arg('mode'), 'min_state_subscribers': 3 if record else 2}
+    sim_overrides = {'mode': arg('mode'), 'min_state_subscribers': 3 if record else 2,
+                     'min_truth_subscribers': 1 if record else 0}
     if arg('duration'):
         sim_overrides['duration'] = float(arg('duration'))
 
