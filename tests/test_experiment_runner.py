@@ -13,6 +13,7 @@ import os
 
 import numpy as np
 import pytest
+from rclpy.serialization import deserialize_message
 from std_msgs.msg import Float64MultiArray
 
 from ros_harness import wait_for
@@ -20,6 +21,8 @@ from sernn_experiment.bag_reader import read_messages
 from sernn_experiment.experiment_report import report_from_bag
 from sernn_experiment.runner import run_experiment
 from sernn_experiment.scenario import load_scenario
+from sernn_node_common.command import command_header
+from sernn_node_common.weight_snapshot import decode_snapshot
 
 REPEAT = int(os.environ.get('SERNN_TEST_REPEAT', '1'))
 DETERMINISTIC_TOPICS = ('/joint_states', '/sernn/weights', '/effort_controller/commands')
@@ -34,20 +37,49 @@ def two_runs(tmp_path_factory):
     return scenario, [base / 'first', base / 'second'], summaries
 
 
+def sample_stamp(topic, msg):
+    """The sample a message belongs to: its header stamp, or for a command the stamp it
+    answers, for a snapshot the stamp it was taken at."""
+    if topic == '/effort_controller/commands':
+        return command_header(msg)[0]
+    if topic == '/sernn/weights':
+        return decode_snapshot(msg).stamp_ns
+    return msg.header.stamp.sec * 10 ** 9 + msg.header.stamp.nanosec
+
+
+def first_per_sample(bag, topic):
+    """``[(stamp, message)]``: the first message of ``topic`` for each sample, in order.
+
+    (Under load the sim resends a state whose command is late, the controller
+    resends that command and the identifier its snapshot: a protocol repeat, not a
+    new sample.  Every repeat is recorded; equal runs need not repeat alike.)
+    """
+    seen, first = set(), []
+    for record in read_messages(bag, topics=[topic]):
+        stamp = sample_stamp(topic, record.message)
+        if stamp not in seen:
+            seen.add(stamp)
+            first.append((stamp, record))
+    return first
+
+
 def payloads(bag, topic):
-    return [m.data for m in read_messages(bag, topics=[topic], decode=False)]
+    """The raw payloads of the first message per sample."""
+    return [(stamp, record.data) for stamp, record in first_per_sample(bag, topic)]
 
 
 def test_every_published_message_is_recorded(two_runs):
-    _, _, summaries = two_runs
+    _, paths, summaries = two_runs
     for summary in summaries:
         messages = summary['messages']
         assert set(messages) >= set(DETERMINISTIC_TOPICS) | {'/puma/ground_truth', '/clock'}
         for topic, row in messages.items():
             assert row.get('published') == row['recorded'], (topic, row)
-        # 150 samples: states 0..150, one command per state
-        assert messages['/joint_states']['recorded'] == 151
-        assert messages['/effort_controller/commands']['recorded'] == 151
+    # 150 samples: states 0..150, one command per state (and any resends beside)
+    for path in paths:
+        for topic in ('/joint_states', '/effort_controller/commands', '/sernn/weights'):
+            stamps = [stamp for stamp, _ in first_per_sample(path / 'bag', topic)]
+            assert stamps == [i * 10_000_000 for i in range(151)], topic
 
 
 def test_a_short_closed_loop_run_tracks_the_reference(two_runs):
@@ -83,7 +115,8 @@ def independent_metrics(bag, settle_time=0.5):
 
     Samples are joined on the header stamps of /puma/ground_truth (q),
     /loq_controller/reference (q_d) and /loq_controller/state_estimate (Y);
-    the torque is the n-th /effort_controller/commands message for sample n.
+    the torque of sample n is the first /effort_controller/commands message that
+    answers stamp n (a resend repeats it).
     """
     def by_stamp(topic):
         return {m.header.stamp.sec * 10 ** 9 + m.header.stamp.nanosec: m
@@ -96,7 +129,10 @@ def independent_metrics(bag, settle_time=0.5):
     q = np.array([truth[s].position for s in stamps])
     q_d = np.array([reference[s].position for s in stamps])
     Y = np.array([estimate[s].position for s in stamps])
-    u = np.array([m.data for m in decoded(bag, '/effort_controller/commands')])[:len(stamps)]
+    commands = {}
+    for m in decoded(bag, '/effort_controller/commands'):
+        commands.setdefault(command_header(m)[0], m)
+    u = np.array([commands[s].data for s in stamps])
     after = (np.array(stamps) - t0) / 1e9 >= settle_time
 
     def rms(x):
@@ -146,7 +182,7 @@ def test_replay_into_a_fresh_identifier_reproduces_its_snapshots(two_runs, launc
                                                                  repeat):
     """(``SERNN_TEST_REPEAT`` replays of the same recording: issue 10's replay count.)"""
     _, (first, _), _ = two_runs
-    recorded = payloads(first / 'bag', '/sernn/weights')
+    recorded = [data for _, data in payloads(first / 'bag', '/sernn/weights')]
     weights = test_node.collect('/sernn/weights', Float64MultiArray, depth=5000, raw=True)
     launch('sernn_ident', 'sernn_ident', params_file=first / 'params' / 'sernn_ident.yaml')
     test_node.wait_for_match(weights, timeout=30.0)     # no snapshot may be lost to us
@@ -154,6 +190,15 @@ def test_replay_into_a_fresh_identifier_reproduces_its_snapshots(two_runs, launc
                     args=[str(first / 'bag'), '--lockstep', '--wait-for-subscribers', '30',
                           '--topics', '/joint_states', '/loq_controller/reference', '/clock'])
     assert player.wait(timeout=120) == 0
-    wait_for(lambda: len(weights) >= len(recorded), timeout=60.0,
+    def replayed():
+        seen, first_per_stamp = set(), []
+        for data in list(weights.messages):
+            stamp = decode_snapshot(deserialize_message(data, Float64MultiArray)).stamp_ns
+            if stamp not in seen:
+                seen.add(stamp)
+                first_per_stamp.append(data)
+        return first_per_stamp
+
+    wait_for(lambda: len(replayed()) >= len(recorded), timeout=60.0,
              what=f'{len(recorded)} snapshots from the replayed identifier')
-    assert weights.messages == recorded
+    assert replayed() == recorded
