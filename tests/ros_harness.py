@@ -275,3 +275,20 @@ class random_start_selector:
         value = (self._value % 100) + 1
         self._value += 1
         return value
+
+
+def answered_stamps(bag, topic='/effort_controller/commands'):
+    """The distinct stamps the commands in ``bag`` answer, in recording order.
+
+    Under load the sim resends a state whose command is late and the
+    controller resends that command: every resend is recorded, so the number
+    of command messages can exceed the number of samples; the stamps cannot.
+    """
+    from sernn_experiment.bag_reader import read_messages
+    from sernn_node_common.command import command_header
+    stamps = []
+    for record in read_messages(bag, topics=[topic]):
+        stamp = command_header(record.message)[0]
+        if stamp not in stamps:
+            stamps.append(stamp)
+    return stamps

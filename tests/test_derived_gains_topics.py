@@ -9,6 +9,7 @@ must stay bounded and track within 0.05 rad RMS after 0.5 s (in process the
 same scenario gives 0.024 rad; the dead-reckoning floor is 0.013 rad).
 """
 
+from ros_harness import answered_stamps
 from sernn_experiment.runner import run_experiment
 from sernn_experiment.scenario import load_scenario
 from test_urdf_arm import TWO_LINK
@@ -27,7 +28,7 @@ def test_identified_safe_law_over_topics_on_a_urdf_arm(tmp_path):
         reference=reference, controller=CONTROLLER, duration=4.0, seed=1)
     summary = run_experiment(scenario, tmp_path / 'run')
     metrics = summary['metrics']
-    assert summary['messages']['/effort_controller/commands']['recorded'] == 401
+    assert len(answered_stamps(tmp_path / 'run' / 'bag')) == 401     # (a resend repeats a stamp)
     assert not metrics['diverged']
     assert metrics['rms_true_position'] < 0.05, metrics
     assert metrics['rms_estimated_position'] < 0.05, metrics

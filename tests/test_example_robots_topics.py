@@ -15,6 +15,7 @@ divergence or an error far above the floor.
 
 import pytest
 
+from ros_harness import answered_stamps
 from sernn_experiment.runner import run_experiment
 from sernn_experiment.scenario import load_scenario
 from test_urdf_arm import NEEDS_ROBOTS
@@ -26,7 +27,7 @@ def test_example_robot_tracks_over_topics(tmp_path, arm, joints):
     scenario = load_scenario(arm).with_changes(duration=5.0, seed=1)
     summary = run_experiment(scenario, tmp_path / 'run')
     metrics = summary['metrics']
-    assert summary['messages']['/effort_controller/commands']['recorded'] == 501
+    assert len(answered_stamps(tmp_path / 'run' / 'bag')) == 501     # (a resend repeats a stamp)
     assert f'rms_true_position_j{joints}' in metrics
     assert f'rms_true_position_j{joints + 1}' not in metrics
     assert not metrics['diverged'], metrics

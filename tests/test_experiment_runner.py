@@ -190,6 +190,7 @@ def test_replay_into_a_fresh_identifier_reproduces_its_snapshots(two_runs, launc
                     args=[str(first / 'bag'), '--lockstep', '--wait-for-subscribers', '30',
                           '--topics', '/joint_states', '/loq_controller/reference', '/clock'])
     assert player.wait(timeout=120) == 0
+
     def replayed():
         seen, first_per_stamp = set(), []
         for data in list(weights.messages):
