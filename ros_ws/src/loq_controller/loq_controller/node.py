@@ -61,6 +61,7 @@ from sernn_node_common.message_checks import (FUTURE_WINDOW_S, QUIET_S, Rejectio
 from sernn_node_common.ros_parameters import (NodeParameterError, add_set_callback,
                                               declare_table, warn_undeclared)
 from sernn_node_common.stamps import ns_to_stamp, source_time_ns, stamp_to_ns
+from sernn_node_common.throttled_log import ThrottledLog
 from std_msgs.msg import Float64MultiArray
 
 from loq_controller.controller import ControllerConfig, LoqController
@@ -137,6 +138,7 @@ class LoqControllerNode(Node):
                        'previous_snapshots': 0, 'skipped_commands': 0}
         self.u_sent = None                    # realtime: torques of the last command sent
         self.rejections = Rejections()
+        self.throttled = ThrottledLog(self.get_logger())     # per-message warnings
         self.source = self.get_fully_qualified_name()
         self.last_command = None              # (stamp_ns, message) of the last command
         self.state_order = StampOrder(FUTURE_WINDOW_S * 1e9, QUIET_S * 1e9)
@@ -202,10 +204,10 @@ class LoqControllerNode(Node):
         problem = joint_state_problem(msg, self.joint_names, self.state_bounds, required)
         if problem is not None:
             self.rejections.reject('states', problem)
-            self.get_logger().warn(
-                f'/joint_states rejected ({problem}; expected joints {self.joint_names}, '
-                f'finite, |velocity| <= {self.params["max_abs_velocity"]}); no command for it',
-                throttle_duration_sec=1.0)
+            self.throttled.warn(
+                'states', f'/joint_states rejected ({problem}; expected joints '
+                f'{self.joint_names}, finite, |velocity| <= {self.params["max_abs_velocity"]}); '
+                'no command for it')
             return
         stamp = stamp_to_ns(msg.header.stamp)
         now = self.wall.now().nanoseconds
@@ -249,8 +251,7 @@ class LoqControllerNode(Node):
         snapshot, problem = snapshot_problem(msg, self.config.n_joints, self.config.n_joints)
         if problem is not None:
             self.rejections.reject('snapshots', problem)
-            self.get_logger().warn(f'/sernn/weights rejected ({problem})',
-                                   throttle_duration_sec=1.0)
+            self.throttled.warn('snapshots', f'/sernn/weights rejected ({problem})')
             return
         if snapshot.stamp_ns in self.snapshots:
             self.counts['duplicate_snapshots'] += 1     # the first for a sample is used

@@ -120,6 +120,7 @@ from sernn_node_common.message_checks import (MAX_LATE_SAMPLES, PLAUSIBLE_TORQUE
 from sernn_node_common.parameter_table import STATISTICS_FILE
 from sernn_node_common.ros_parameters import add_set_callback, declare_table, warn_undeclared
 from sernn_node_common.stamps import ns_to_stamp, sample_stamp_ns
+from sernn_node_common.throttled_log import ThrottledLog
 from std_msgs.msg import Float64MultiArray
 
 from .command_latch import CommandLatch
@@ -153,6 +154,7 @@ class PumaSimNode(Node):
         self.overrun_ticks = 0            # realtime: ticks > 1.5 periods after the previous
         self._warned_missed = 0           # missed deadlines at the last diagnostics
         self.rejections = Rejections()
+        self.throttled = ThrottledLog(self.get_logger())     # per-message warnings
         self._source = None               # the bound commander (sernn_node_common.command)
         self._source_wall = None          # wall time of its last accepted command
         self._command_stamp = None        # stamp answered by the last accepted command
@@ -222,9 +224,9 @@ class PumaSimNode(Node):
 
     def _reject(self, cause, detail=''):
         self.rejections.reject('commands', cause)
-        self.get_logger().warn(
-            f'rejected command ({cause}{detail}): not stepping on it '
-            f'({self.rejected_commands} rejected so far)', throttle_duration_sec=1.0)
+        self.throttled.warn(
+            'commands', f'rejected command ({cause}{detail}): not stepping on it '
+            f'({self.rejected_commands} rejected so far)')
 
     def _accept_command(self, msg, now):
         """The torques of ``msg`` if the sim may use it now, else None (counted by cause)."""

@@ -91,6 +91,7 @@ from sernn_node_common.ros_parameters import (NodeParameterError, add_set_callba
 from sernn_node_common.message_checks import (FUTURE_WINDOW_S, QUIET_S, Rejections,
                                               StampOrder, joint_state_problem)
 from sernn_node_common.stamps import source_time_ns, stamp_to_ns
+from sernn_node_common.throttled_log import ThrottledLog
 from sernn_node_common.weight_snapshot import encode_snapshot
 
 
@@ -125,6 +126,7 @@ class SernnIdentNode(Node):
         self.pending_prediction = None   # (stamp of sample k-1, yhat(k)) waiting for u(k-1)
         self.samples = 0
         self.rejections = Rejections()
+        self.throttled = ThrottledLog(self.get_logger())     # per-message warnings
         self.state_order = StampOrder(FUTURE_WINDOW_S * 1e9, QUIET_S * 1e9)
         self.flagged_snapshots = 0
         self.resent_snapshots = 0
@@ -266,8 +268,7 @@ class SernnIdentNode(Node):
             required=('velocity',))
         if problem is not None:
             self.rejections.reject('references', problem)
-            self.get_logger().warn(f'{self.reference_topic} rejected ({problem})',
-                                   throttle_duration_sec=1.0)
+            self.throttled.warn('references', f'{self.reference_topic} rejected ({problem})')
             return False
         stamp = stamp_to_ns(msg.header.stamp)
         if stamp in self.references:
@@ -340,10 +341,10 @@ class SernnIdentNode(Node):
             problem = 'duplicate'
         if problem is not None:
             self.rejections.reject('measurements', problem)
-            self.get_logger().warn(
-                f'/joint_states rejected ({problem}; expected joints {self.joint_names}, '
-                f'finite, within max_abs_velocity/max_abs_effort); weights kept, '
-                f'{self.rejected} rejected', throttle_duration_sec=1.0)
+            self.throttled.warn(
+                'measurements', f'/joint_states rejected ({problem}; expected joints '
+                f'{self.joint_names}, finite, within max_abs_velocity/max_abs_effort); '
+                f'weights kept, {self.rejected} rejected')
             if problem != 'joint_names' and order in ('first', 'next') \
                     and not self.pending:
                 self._publish_snapshot(stamp, flagged=True)
@@ -378,9 +379,9 @@ class SernnIdentNode(Node):
                 return
             if y_des is None:
                 self.missing_references += 1
-                self.get_logger().warn(
-                    f'no reference for the sample stamped {stamp} ns: updating without '
-                    f'y_des ({self.missing_references} so far)', throttle_duration_sec=1.0)
+                self.throttled.warn(
+                    'missing_reference', f'no reference for the sample stamped {stamp} ns: '
+                    f'updating without y_des ({self.missing_references} so far)')
             del self.pending[stamp]
             self._step(msg, y_des)
 
