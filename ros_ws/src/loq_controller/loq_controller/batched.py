@@ -1,0 +1,247 @@
+"""S LOQ controllers stepped at once: the thesis law and the PD baseline on stacks (no ROS).
+
+:class:`BatchedController` does for S runs what
+:meth:`loq_controller.controller.LoqController.compute` does for one, every
+array with a leading run axis S, the same operations in the same order:
+
+* position ``Y(k)`` by the trapezoidal rule (eq. 2.48) from the known rest
+  position, ``Y(k+1)`` by eq. 7.5 (:mod:`loq_controller.position_estimate`);
+* the safe law ``tau = Kp (q_d - Y) + Kd (qd_d - ydot) + Ki I`` (:class:`~.baselines.PDController`,
+  integral clamped);
+* mode ``pd``: that law;
+* mode ``loq`` in the thesis reading (the ``thesis`` preset: no start-up, no
+  supervisor, no dither, observer, B floor, filters or rate limit)::
+
+      r = v_d(k+1) - A^T ydot(k) - C^T E_o(k) - rho (p(k+1) - p_d(k+1))     (7.1, 7.3)
+      U*(k) = (R + B Q B^T)^-1 B Q r                                         (7.4 corrected)
+
+  with ``v_d = ginv(ydot_d)``, ``p = ginv(Y)`` (or the linear reading), and a
+  non-finite U* replaced by 0 (the thesis core's rule without a safe law);
+* the non-finite guard and, with ``clip_torque``, the clip to ``torque_limit``.
+
+The reference is read from tables (:func:`reference_table`) filled by the
+single controller's own :class:`~.references.Reference`, so the numbers are
+the single controller's bit for bit (tests/test_batched_loop.py).
+:func:`check_supported` refuses every other option by name.
+"""
+
+import numpy as np
+
+from sernn_ident.activation import Activation
+
+__all__ = ['BatchedController', 'check_supported', 'reference_table', 'PER_RUN']
+
+#: Options that may differ between the runs of a batch (stacked per run).
+PER_RUN = ('q0', 'torque_limit', 'Q', 'R', 'rho', 'pd_kp', 'pd_kd', 'pd_ki', 'dither_seed')
+
+#: mode -> {option: allowed values}: what the batched controller implements.
+REQUIRED = {
+    'pd': {'position_source': ('integrated',), 'delay_compensation': ('none', 'auto')},
+    'loq': {'position_source': ('integrated',), 'delay_compensation': ('none', 'auto'),
+            'startup': (False,), 'supervisor': (False,), 'torque_rate_limit': (0.0,),
+            'weight_filter_time': (0.0,), 'b_min_singular_ratio': (0.0,),
+            'velocity_blend': (1.0,), 'velocity_observer_gain': (1.0,),
+            'effort_weight': ('absolute',), 'safe_law': ('fixed',)},
+}
+#: per-joint options that must be all zero (loq) / all one (loq).
+ZERO_LISTS = ('dither_amplitude', 'dither_velocity', 'increment_weight')
+ONE_LISTS = ('velocity_approach',)
+
+
+def check_supported(config):
+    """Raise ValueError naming the first option of ``config`` (ControllerConfig) the
+    batched controller does not implement, with its value and what is supported."""
+    if config.mode not in REQUIRED:
+        raise ValueError(f'batched controller: controller.mode={config.mode!r} is not '
+                         f'supported; supported: {", ".join(map(repr, REQUIRED))}')
+    for key, allowed in REQUIRED[config.mode].items():
+        value = getattr(config, key)
+        if value not in allowed:
+            raise ValueError(f'batched controller: controller.{key}={value!r} is not '
+                             f'supported with mode {config.mode!r}; supported: '
+                             f'{", ".join(map(repr, allowed))}')
+    if config.mode == 'loq':
+        for keys, want in ((ZERO_LISTS, 0.0), (ONE_LISTS, 1.0)):
+            for key in keys:
+                value = getattr(config, key)
+                if any(v != want for v in value):
+                    raise ValueError(f'batched controller: controller.{key}={value!r} is not '
+                                     f"supported with mode 'loq'; supported: all {want}")
+
+
+def reference_table(reference, K, Ts):
+    """``q_d, qd_d`` at ``t = k Ts`` and at ``t + Ts`` for k < K, as the controller reads
+    them (same calls, same floats): arrays (K, P) each, in a tuple of four."""
+    rows = []
+    for k in range(K):
+        t = k * Ts
+        q_d, qd_d = reference(t)
+        q_d_next, qd_d_next = reference(t + Ts)
+        rows.append((q_d, qd_d, q_d_next, qd_d_next))
+    return tuple(np.array(column) for column in zip(*rows))
+
+
+class BatchedController:
+    """S controllers of one mode and one set of switches.
+
+    Parameters
+    ----------
+    configs : sequence of ControllerConfig
+        One per run; only :data:`PER_RUN` options may differ.
+    tables : sequence of tuple
+        Per run, the :func:`reference_table` of its reference (runs may share
+        one table object).
+    """
+
+    def __init__(self, configs, tables):
+        configs = list(configs)
+        cfg = configs[0]
+        for c in configs:
+            check_supported(c)
+            for key, value in c.to_dict().items():
+                if key not in PER_RUN and value != getattr(cfg, key):
+                    raise ValueError(f'batched controller: controller.{key} differs between '
+                                     f'runs ({getattr(cfg, key)!r}, {value!r}); only '
+                                     f'{", ".join(PER_RUN)} may')
+        self.cfg = cfg
+        self.S, self.n = len(configs), cfg.n_joints
+        self.Ts = float(cfg.Ts)
+        self.activation = Activation(cfg.activation_a, cfg.activation_b, cfg.clip_eps)
+
+        def stack(key):
+            return np.array([np.asarray(getattr(c, key), dtype=float) for c in configs])
+
+        self.q0 = stack('q0')
+        self.torque_limit = stack('torque_limit')
+        self.kp, self.kd, self.ki = stack('pd_kp'), stack('pd_kd'), stack('pd_ki')
+        self.integral_limit = float(cfg.pd_integral_limit)
+        self.Q = np.array([np.diag(c.Q) for c in configs])
+        self.R = np.array([np.diag(c.R) for c in configs])
+        self.rho = np.array([np.diag(np.asarray(c.rho)) for c in configs])
+        # the reference of every run: its table's rows, gathered per sample
+        unique = {id(t): t for t in tables}
+        order = list(unique)
+        self._ref_index = np.array([order.index(id(t)) for t in tables])
+        self._tables = tuple(np.stack([unique[i][j] for i in order]) for j in range(4))
+        self.k = 0
+        self.position = None
+        self.integral = np.zeros((self.S, self.n))
+        self.nonfinite_count = np.zeros(self.S, dtype=int)
+        self._ydot = None
+        self._ydot_prev = None
+        self._Y_prev = None
+        self.last = {}
+
+    def reference(self, k):
+        """``(q_d, qd_d, q_d_next, qd_d_next)`` of sample k, each (S, P)."""
+        return tuple(table[self._ref_index, k] for table in self._tables)
+
+    def _positions(self, ydot):
+        """Y(k) (eq. 2.48) and Y(k+1) (eq. 7.5), as
+        :class:`~.position_estimate.PositionIntegrator`."""
+        Ts = self.Ts
+        if self._ydot is None:
+            # Y(0) = q0 (known rest position)
+            self._Y_prev = self.q0.copy()
+            self.position = self.q0.copy()
+        else:
+            self._Y_prev = self.position
+            # Y(k) = Y(k-1) + (Ts/2) (ydot(k-1) + ydot(k))                  (2.48)
+            self.position = self.position + 0.5 * Ts * (self._ydot + ydot)
+        self._ydot_prev = self._ydot
+        self._ydot = ydot.copy()
+        if self._ydot_prev is None:
+            # Y(1) ~= Y(0) + Ts ydot(0)
+            return self.position, self.position + Ts * self._ydot
+        # Y(k+1) = Y(k-1) + (Ts/2) ydot(k-1) + (3 Ts/2) ydot(k)          (7.5)
+        return self.position, self._Y_prev + 0.5 * Ts * self._ydot_prev + 1.5 * Ts * self._ydot
+
+    def _safe_law(self, q_d, qd_d, Y, ydot):
+        """:meth:`~.baselines.PDController.compute` per run."""
+        e = q_d - Y
+        # I(k) = I(k-1) + e(k) Ts  (clamped so that |Ki I| <= integral_limit)
+        self.integral = self.integral + e * self.Ts
+        bound = np.divide(self.integral_limit, self.ki, out=np.full(self.ki.shape, np.inf),
+                          where=self.ki > 0)
+        self.integral = np.minimum(np.maximum(self.integral, -bound), bound)
+        # tau = Kp e + Kd (qd_d - ydot) + Ki I
+        return self.kp * e + self.kd * (qd_d - ydot) + self.ki * self.integral
+
+    def compute(self, ydot, snapshot):
+        """Torques U(k) (S, M) for sample k (called for k = 0, 1, ... in order).
+
+        ``ydot`` (S, P) measured velocities; ``snapshot``: the identifier's
+        :meth:`sernn_ident.batched.BatchedSERNN.snapshot` of sample k (``A``,
+        ``B``, ``C``, ``E_o``; unused by ``pd``).  :attr:`last` holds ``Y``,
+        ``q_d``, ``qd_d``, ``alpha`` (S,) of the sample.
+        """
+        cfg, Ts, k = self.cfg, self.Ts, self.k
+        self.k += 1
+        ydot = np.asarray(ydot, dtype=float)
+        Y, Y_next = self._positions(ydot)
+        q_d, qd_d, q_d_next, qd_d_next = self.reference(k)
+        if cfg.reference_prediction == 'euler':
+            # Y_d(k+1) = Y_d(k) + ydot_d(k) Ts   (thesis, under eq. 7.1)
+            q_d_next = q_d + qd_d * Ts
+        u_safe = self._safe_law(q_d, qd_d, Y, ydot)
+        if cfg.mode == 'pd':
+            u, alpha = u_safe, 0.0
+        else:
+            u_loq = self._loq(ydot, snapshot, qd_d_next, Y_next, q_d_next)
+            alpha = 1.0
+            # no safe law in the thesis reading: a non-finite U* gives 0
+            finite = np.isfinite(u_loq).all(axis=1)
+            u = np.where(finite[:, None], (1.0 - alpha) * u_safe + alpha * u_loq, 0.0)
+        u = self._finish(u)
+        self.last = {'Y': Y.copy(), 'q_d': q_d, 'qd_d': qd_d, 'alpha': alpha}
+        return u
+
+    def _loq(self, ydot, snapshot, qd_d_next, Y_next, q_d_next):
+        """U*(k) of eq. 7.4 (corrected) per run (:func:`~.control_law.loq_target`,
+        :func:`~.control_law.loq_control`)."""
+        n, act = self.n, self.activation
+        A, B, C = snapshot['A'], snapshot['B'], snapshot['C']
+        E_o = snapshot['E_o']
+        if self.cfg.position_observation == 'ginv':
+            # v_d(k+1) = ginv(ydot_d(k+1)); p = ginv(Y(k+1)), p_d = ginv(Y_d(k+1))   (7.1)
+            stacked = act.ginv(np.concatenate((qd_d_next, Y_next, q_d_next), axis=1),
+                               count=False).reshape(self.S, 3, n)
+            v_d_next, p_next, p_d_next = stacked[:, 0], stacked[:, 1], stacked[:, 2]
+        else:
+            v_d_next = act.ginv(qd_d_next, count=False)
+            p_next, p_d_next = Y_next, q_d_next
+
+        def mv(M, x):
+            return np.matmul(M, x[:, :, None])[:, :, 0]
+
+        # r = v_d(k+1) - A^T ydot(k) - C^T E_o(k) - rho (p(k+1) - p_d(k+1))
+        r = v_d_next - mv(np.swapaxes(A, 1, 2), ydot) - mv(np.swapaxes(C, 1, 2), E_o) \
+            - mv(self.rho, p_next - p_d_next)
+        with np.errstate(all='ignore'):
+            # H = R + B Q B^T ;  U* = H^-1 B Q r
+            BQ = B @ self.Q
+            H = self.R + BQ @ np.swapaxes(B, 1, 2)
+            rhs = mv(BQ, r)
+            try:
+                return np.linalg.solve(H, rhs[:, :, None])[:, :, 0]
+            except np.linalg.LinAlgError:
+                return np.array([self._solve_one(H[s], rhs[s]) for s in range(self.S)])
+
+    @staticmethod
+    def _solve_one(H, rhs):
+        """One run's solve, least squares where H is singular (as loq_control)."""
+        try:
+            return np.linalg.solve(H, rhs)
+        except np.linalg.LinAlgError:
+            return np.linalg.lstsq(H, rhs, rcond=None)[0]
+
+    def _finish(self, u):
+        """Non-finite guard and, with ``clip_torque``, the actuator clip."""
+        finite = np.isfinite(u)
+        if not finite.all():
+            self.nonfinite_count += ~finite.all(axis=1)
+            u = np.where(finite, u, 0.0)
+        if self.cfg.clip_torque:
+            lim = self.torque_limit
+            u = np.minimum(np.maximum(u, -lim), lim)
+        return u

@@ -1,0 +1,252 @@
+"""Batched runs: S scenarios of equal shape stepped together, arrays with a leading run axis.
+
+:func:`run_batch` is :func:`sernn_experiment.closed_loop.run` for S runs at
+once, in the same order per sample (README.md "Timing")::
+
+    for k = 0, 1, ..., K-1:
+        y(k), u(k-1) = arms.measured_velocity, arms.applied_effort     # (S, P) each
+        identifier.step(y(k), u(k-1) if k > 0, y_des = qd_d(k))        # guarded, per run
+        u(k) = controller.compute(y(k), snapshot(k))                   # (S, M)
+        arms.step(u(k))
+
+with the batched cores :class:`puma_sim.batched.BatchedArms`,
+:class:`sernn_ident.batched.BatchedSERNN` and
+:class:`loq_controller.batched.BatchedController`.  Each run gets the
+:class:`~sernn_experiment.closed_loop.RunResult` the single loop gives it
+(its log, :func:`~sernn_experiment.metrics.compute_metrics`, recoveries).
+
+Equality with the single runs (tests/test_batched_loop.py):
+
+* ``dynamics='pinocchio'``: each run's arm is the single loop's own
+  :class:`~puma_sim.simulator.ArmSimulator`, stepped one by one; identifier
+  and controller are batched.  Results are **bit-identical** to
+  :func:`~sernn_experiment.closed_loop.run` (``np.array_equal`` on every log).
+* ``dynamics='closed_form'`` (default, the fast one): the arms are the
+  closed-form Appendix A dynamics vectorised over the runs, which differ
+  from Pinocchio's ABA by rounding (relative ~1e-15 per evaluation).  The
+  closed loop (adaptive identifier, noise) then amplifies that difference
+  over time; the tests bound it (rtol 1e-6 on the first 100 samples) and
+  check the metrics of 1 s runs agree to 1e-6.
+
+Supported (everything else is refused up front by a ``ValueError`` naming
+the option and its value, never run differently):
+
+* runs of one shape: same duration, ``sim.sample_time``, integrator and
+  substeps, ``puma3`` arm without the actuator model; seeds, references,
+  noise variance, payload, disturbance, friction, initial position, limits
+  and the controller's gains (``Q``, ``R``, ``rho``, ``pd_k*``) may differ;
+* identifier: the single-layer SERNN with linear observation, no scaling,
+  order 1, numpy kernel; SRLS or MRLS, every forgetting and reset option;
+  one identifier configuration for the batch; ``y_des``, ``input_signal``;
+* controller ``mode: pd`` (any preset), and ``mode: loq`` in the thesis
+  reading (``preset: thesis``: no start-up, supervisor, dither, observer,
+  B floor, weight filter, rate limit; ``effort_weight: absolute``);
+  ``position_source: integrated``; lockstep order (``command_delay`` 0).
+  The default controller preset's LOQ (start-up, supervisor, observer,
+  dither) is not batched.
+
+Usage::
+
+    from sernn_experiment.batched_loop import run_batch
+    from sernn_experiment.scenario import load_scenario
+    base = load_scenario('thesis_7_4_2').with_changes(controller={'preset': 'thesis'})
+    results = run_batch([base.with_changes(seed=s) for s in range(100)])
+"""
+
+import numpy as np
+
+from .closed_loop import (PHASE_CODES, RunResult, build_controller, build_identifier,
+                          build_simulator)
+from .metrics import compute_metrics
+from .scenario import Scenario, load_scenario
+
+__all__ = ['run_batch', 'check_batch', 'DYNAMICS']
+
+#: Simulator cores of :func:`run_batch`.
+DYNAMICS = ('closed_form', 'pinocchio')
+
+_LOGGED = ('q', 'qd', 'ydot', 'Y', 'q_d', 'qd_d', 'u', 'applied', 'E_o', 'gamma', 'trace')
+
+
+def check_batch(scenarios, dynamics='closed_form'):
+    """Refuse what :func:`run_batch` does not support; ValueError naming option and value.
+
+    Returns the cores' configurations: ``(sim_configs, identifier_nets, controllers)``,
+    the single loop's own objects built for each scenario.
+    """
+    from loq_controller.batched import check_supported as check_controller
+    from puma_sim.batched import check_supported as check_sim
+    from sernn_ident.batched import check_supported as check_identifier
+
+    if dynamics not in DYNAMICS:
+        raise ValueError(f"run_batch: dynamics={dynamics!r} is not supported; supported: "
+                         f"{', '.join(map(repr, DYNAMICS))}")
+    if not scenarios:
+        raise ValueError('run_batch: scenarios=[] is not allowed; expected at least one')
+    first = scenarios[0]
+    for sc in scenarios:
+        for key in ('duration',):
+            if getattr(sc, key) != getattr(first, key):
+                raise ValueError(f'run_batch: {key} differs between runs '
+                                 f'({getattr(first, key)!r}, {getattr(sc, key)!r}); a batch '
+                                 'needs runs of equal shape')
+        for key in ('y_des', 'input_signal', 'weight_limit', 'covariance_trace_limit'):
+            if sc.identifier.get(key) != first.identifier.get(key):
+                raise ValueError(f'run_batch: identifier.{key} differs between runs '
+                                 f'({first.identifier.get(key)!r}, {sc.identifier.get(key)!r})')
+    sims, nets, ctrls = [], [], []
+    for sc in scenarios:
+        sim = build_simulator(sc)
+        if dynamics == 'closed_form':
+            check_sim(sim.config)
+        net = build_identifier(sc)
+        check_identifier(net.cfg)
+        ctrl = build_controller(sc, sim.model)
+        check_controller(ctrl.cfg)
+        sims.append(sim)
+        nets.append(net)
+        ctrls.append(ctrl)
+    return sims, nets, ctrls
+
+
+class _SingleArms:
+    """The single loop's own simulators behind the batched interface (exact, slow)."""
+
+    def __init__(self, sims):
+        self.sims = sims
+        self.Ts = sims[0].Ts
+
+    @property
+    def measured_velocity(self):
+        return np.array([s.measured_velocity for s in self.sims])
+
+    @property
+    def applied_effort(self):
+        return np.array([s.applied_effort for s in self.sims])
+
+    @property
+    def commanded_effort(self):
+        return np.array([s.commanded_effort for s in self.sims])
+
+    @property
+    def q(self):
+        return np.array([s.q for s in self.sims])
+
+    @property
+    def qd(self):
+        return np.array([s.qd for s in self.sims])
+
+    @property
+    def saturation_count(self):
+        return np.array([s.saturation_count for s in self.sims])
+
+    def step(self, u, active):
+        for sim, u_s, on in zip(self.sims, u, active):
+            if on:
+                sim.step(u_s)
+
+
+def run_batch(scenarios, dynamics='closed_form'):
+    """Run S scenarios of equal shape at once (see the module docstring for what is supported).
+
+    Parameters
+    ----------
+    scenarios : sequence of Scenario or str
+        Scenarios or names / paths for :func:`load_scenario`.
+    dynamics : {'closed_form', 'pinocchio'}
+        The arms' core: vectorised closed form (fast; equal to the single runs
+        within rounding, amplified by the closed loop) or the single
+        simulators themselves (bit-identical, slow).
+
+    Returns
+    -------
+    list of RunResult
+        One per scenario, in order.
+
+    Raises
+    ------
+    ValueError
+        An option outside the supported subset (named with its value), or
+        runs of unequal shape.
+    """
+    from loq_controller.batched import BatchedController, reference_table
+    from puma_sim.batched import BatchedArms
+    from sernn_ident.batched import BatchedSERNN
+
+    scenarios = [sc if isinstance(sc, Scenario) else load_scenario(sc) for sc in scenarios]
+    sims, nets, ctrls = check_batch(scenarios, dynamics)
+    first = scenarios[0]
+    S, Ts, P = len(scenarios), sims[0].Ts, sims[0].n
+    K = int(round(first.duration / Ts))
+    ident = first.identifier
+    arms = BatchedArms([s.config for s in sims]) if dynamics == 'closed_form' \
+        else _SingleArms(sims)
+    identifier = BatchedSERNN(nets, ident['weight_limit'], ident['covariance_trace_limit'])
+    tables, by_reference = [], {}
+    for sc, ctrl in zip(scenarios, ctrls):
+        # runs with one reference share its table (computed once)
+        key = (repr(sc.absolute_reference()), ctrl.reference.q0.tobytes())
+        if key not in by_reference:
+            by_reference[key] = reference_table(ctrl.reference, K, Ts)
+        tables.append(by_reference[key])
+    controller = BatchedController([c.cfg for c in ctrls], tables)
+    use_y_des = ident['y_des'] == 'reference' and nets[0].cfg.vff_signal == 'averaged'
+    commanded = ident.get('input_signal', 'applied') == 'commanded'
+    phase = PHASE_CODES['pd' if controller.cfg.mode == 'pd' else 'loq']
+
+    log = {name: np.full((S, K, P), np.nan) for name in _LOGGED}
+    alpha = np.zeros((S, K))
+    active = np.ones(S, dtype=bool)            # runs whose arm has not blown up
+    stopped_at = np.full(S, K)                 # the sample after which a run stopped
+    stopped_saturation = np.zeros(S, dtype=int)
+    stopped_recoveries = np.zeros(S, dtype=int)
+    with np.errstate(all='ignore'):            # a blown-up run's numbers are dropped below
+        for k in range(K):
+            # /joint_states k: y(k) and the torque applied over the last step u(k-1)
+            y = np.array(arms.measured_velocity)
+            # (identifier.input_signal 'commanded': the saturated command of that step)
+            u_prev = np.array(arms.commanded_effort if commanded else arms.applied_effort)
+            row = {'q': arms.q, 'qd': arms.qd, 'ydot': y}
+            y_des = controller.reference(k)[1] if use_y_des else None
+            identifier.step(y, u_prev if k > 0 else None, y_des=y_des)
+            snapshot = identifier.snapshot()
+            u = controller.compute(y, snapshot)
+            info = controller.last
+            row.update(Y=info['Y'], q_d=info['q_d'], qd_d=info['qd_d'], u=u,
+                       E_o=snapshot['E_o'], gamma=snapshot['forgetting'],
+                       trace=snapshot['covariance_trace'])
+            alpha[:, k] = info['alpha']
+            if dynamics == 'closed_form':
+                arms.step(u)
+            else:
+                arms.step(u, active)
+            row['applied'] = arms.applied_effort
+            for name, value in row.items():
+                log[name][active, k] = value[active]
+            q = arms.q
+            blown = active & (~np.isfinite(q).all(axis=1) | (np.abs(q).max(axis=1) > 1e3))
+            if blown.any():                    # the arm itself blew up: stop that run
+                stopped_saturation[blown] = arms.saturation_count[blown]
+                stopped_recoveries[blown] = identifier.recoveries[blown]
+                stopped_at[blown] = k + 1
+                active &= ~blown
+            if not active.any():
+                break
+    saturation = np.where(active, arms.saturation_count, stopped_saturation)
+    recoveries = np.where(active, identifier.recoveries, stopped_recoveries)
+    results = []
+    for s, (sc, sim) in enumerate(zip(scenarios, sims)):
+        run_log = {name: log[name][s] for name in _LOGGED}
+        run_log['t'] = np.arange(K) * Ts
+        run_log['alpha'] = alpha[s]
+        run_log['phase'] = np.full(K, phase, dtype=int)
+        run_log['alpha'][stopped_at[s]:] = 0.0
+        run_log['phase'][stopped_at[s]:] = 0
+        pickup = sc.sim.get('payload_pickup_time', 3.0) \
+            if sc.sim.get('payload_mass', 0.0) > 0 else None
+        metrics = compute_metrics(run_log, Ts, sim.config.effort_limit, pickup_time=pickup)
+        metrics['identifier_recoveries'] = int(recoveries[s])
+        metrics['fallbacks'] = 0
+        metrics['sim_saturation_count'] = int(saturation[s])
+        results.append(RunResult(sc, run_log, metrics, int(recoveries[s]), 0))
+    return results
