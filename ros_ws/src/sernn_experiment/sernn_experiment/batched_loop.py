@@ -55,8 +55,7 @@ Usage::
 
 import numpy as np
 
-from .closed_loop import (PHASE_CODES, RunResult, build_controller, build_identifier,
-                          build_simulator)
+from .closed_loop import PHASE_CODES, RunResult
 from .metrics import compute_metrics
 from .scenario import Scenario, load_scenario
 
@@ -71,12 +70,26 @@ _LOGGED = ('q', 'qd', 'ydot', 'Y', 'q_d', 'qd_d', 'u', 'applied', 'E_o', 'gamma'
 def check_batch(scenarios, dynamics='closed_form'):
     """Refuse what :func:`run_batch` does not support; ValueError naming option and value.
 
-    Returns the cores' configurations: ``(sim_configs, identifier_nets, controllers)``,
-    the single loop's own objects built for each scenario.
+    Returns the cores' inputs per scenario, built as
+    :mod:`sernn_experiment.closed_loop` builds them: ``(sim_configs, nets,
+    controller_configs, references, simulators)`` (``simulators``: the single
+    :class:`~puma_sim.simulator.ArmSimulator` of each run with
+    ``dynamics='pinocchio'``, else None).  Configurations that differ only in
+    the seed are validated once and copied with the run's seed.
     """
+    import copy
+    import dataclasses
+
     from loq_controller.batched import check_supported as check_controller
+    from loq_controller.controller import ControllerConfig
+    from loq_controller.references import Reference
     from puma_sim.batched import check_supported as check_sim
+    from puma_sim.config import SimulatorConfig
+    from puma_sim.simulator import ArmSimulator
     from sernn_ident.batched import check_supported as check_identifier
+    from sernn_ident.config import load_preset
+    from sernn_ident.network import SingleLayerSERNN
+    from sernn_ident.weights import initial_weights
 
     if dynamics not in DYNAMICS:
         raise ValueError(f"run_batch: dynamics={dynamics!r} is not supported; supported: "
@@ -85,28 +98,56 @@ def check_batch(scenarios, dynamics='closed_form'):
         raise ValueError('run_batch: scenarios=[] is not allowed; expected at least one')
     first = scenarios[0]
     for sc in scenarios:
-        for key in ('duration',):
-            if getattr(sc, key) != getattr(first, key):
-                raise ValueError(f'run_batch: {key} differs between runs '
-                                 f'({getattr(first, key)!r}, {getattr(sc, key)!r}); a batch '
-                                 'needs runs of equal shape')
+        if sc.duration != first.duration:
+            raise ValueError(f'run_batch: duration differs between runs ({first.duration!r}, '
+                             f'{sc.duration!r}); a batch needs runs of equal shape')
         for key in ('y_des', 'input_signal', 'weight_limit', 'covariance_trace_limit'):
             if sc.identifier.get(key) != first.identifier.get(key):
                 raise ValueError(f'run_batch: identifier.{key} differs between runs '
                                  f'({first.identifier.get(key)!r}, {sc.identifier.get(key)!r})')
-    sims, nets, ctrls = [], [], []
+    sim_cfgs, nets, ctrl_cfgs, references, singles = [], [], [], [], []
+    cache = {}
+
+    def cached(kind, key, build):
+        if (kind, key) not in cache:
+            cache[kind, key] = build()
+        return cache[kind, key]
+
     for sc in scenarios:
-        sim = build_simulator(sc)
+        # the simulator: closed_loop.build_simulator's configuration
+        params = dict(sc.sim, duration=sc.duration)
+        seed = params.pop('noise_seed')
+        sim_cfg = cached('sim', repr(sorted(params.items())), lambda: SimulatorConfig.from_dict(
+            dict(params, noise_seed=seed)))
+        if sim_cfg.noise_seed != seed:
+            sim_cfg = dataclasses.replace(sim_cfg, noise_seed=seed)
         if dynamics == 'closed_form':
-            check_sim(sim.config)
-        net = build_identifier(sc)
-        check_identifier(net.cfg)
-        ctrl = build_controller(sc, sim.model)
-        check_controller(ctrl.cfg)
-        sims.append(sim)
-        nets.append(net)
-        ctrls.append(ctrl)
-    return sims, nets, ctrls
+            check_sim(sim_cfg)
+            singles.append(None)
+        else:
+            singles.append(ArmSimulator(sim_cfg))
+        sim_cfgs.append(sim_cfg)
+        # the identifier: closed_loop.build_identifier (order 1, no scaling)
+        ident = sc.identifier
+        cfg = cached('ident', (ident['preset'], repr(ident['overrides'])),
+                     lambda: load_preset(ident['preset']).replace(**ident['overrides']))
+        check_identifier(cfg)
+        n = len(sc.controller['q0'])
+        init = initial_weights(ident['initial_weights'], n, seed=sc.seed,
+                               scale=ident['initial_weights_scale'], n_delayed=0)
+        nets.append(SingleLayerSERNN(n_outputs=n, n_inputs=n, config=cfg, initial_weights=init))
+        # the controller: closed_loop.build_controller (dither_seed = the run's seed)
+        ctrl = {k: v for k, v in sc.controller.items() if k != 'dither_seed'}
+        base = cached('ctrl', repr(sorted(ctrl.items())), lambda: ControllerConfig.from_dict(
+            dict(ctrl, dither_seed=sc.controller['dither_seed'])))
+        check_controller(base)
+        ctrl_cfg = copy.copy(base)
+        ctrl_cfg.dither_seed = sc.controller['dither_seed']
+        ctrl_cfgs.append(ctrl_cfg)
+        spec = sc.absolute_reference()
+        references.append(cached('ref', (repr(spec), repr(ctrl_cfg.q0)),
+                                 lambda: Reference.from_dict(spec, ctrl_cfg.q0)))
+    return sim_cfgs, nets, ctrl_cfgs, references, singles
 
 
 class _SingleArms:
@@ -174,22 +215,18 @@ def run_batch(scenarios, dynamics='closed_form'):
     from sernn_ident.batched import BatchedSERNN
 
     scenarios = [sc if isinstance(sc, Scenario) else load_scenario(sc) for sc in scenarios]
-    sims, nets, ctrls = check_batch(scenarios, dynamics)
+    sim_cfgs, nets, ctrl_cfgs, references, singles = check_batch(scenarios, dynamics)
     first = scenarios[0]
-    S, Ts, P = len(scenarios), sims[0].Ts, sims[0].n
+    S, Ts, P = len(scenarios), sim_cfgs[0].sample_time, sim_cfgs[0].n
     K = int(round(first.duration / Ts))
     ident = first.identifier
-    arms = BatchedArms([s.config for s in sims]) if dynamics == 'closed_form' \
-        else _SingleArms(sims)
+    arms = BatchedArms(sim_cfgs) if dynamics == 'closed_form' else _SingleArms(singles)
     identifier = BatchedSERNN(nets, ident['weight_limit'], ident['covariance_trace_limit'])
-    tables, by_reference = [], {}
-    for sc, ctrl in zip(scenarios, ctrls):
-        # runs with one reference share its table (computed once)
-        key = (repr(sc.absolute_reference()), ctrl.reference.q0.tobytes())
-        if key not in by_reference:
-            by_reference[key] = reference_table(ctrl.reference, K, Ts)
-        tables.append(by_reference[key])
-    controller = BatchedController([c.cfg for c in ctrls], tables)
+    tables = {}                                # one table per reference object (shared)
+    for reference in references:
+        if id(reference) not in tables:
+            tables[id(reference)] = reference_table(reference, K, Ts)
+    controller = BatchedController(ctrl_cfgs, [tables[id(r)] for r in references])
     use_y_des = ident['y_des'] == 'reference' and nets[0].cfg.vff_signal == 'averaged'
     commanded = ident.get('input_signal', 'applied') == 'commanded'
     phase = PHASE_CODES['pd' if controller.cfg.mode == 'pd' else 'loq']
@@ -235,7 +272,7 @@ def run_batch(scenarios, dynamics='closed_form'):
     saturation = np.where(active, arms.saturation_count, stopped_saturation)
     recoveries = np.where(active, identifier.recoveries, stopped_recoveries)
     results = []
-    for s, (sc, sim) in enumerate(zip(scenarios, sims)):
+    for s, (sc, sim_cfg) in enumerate(zip(scenarios, sim_cfgs)):
         run_log = {name: log[name][s] for name in _LOGGED}
         run_log['t'] = np.arange(K) * Ts
         run_log['alpha'] = alpha[s]
@@ -244,7 +281,7 @@ def run_batch(scenarios, dynamics='closed_form'):
         run_log['phase'][stopped_at[s]:] = 0
         pickup = sc.sim.get('payload_pickup_time', 3.0) \
             if sc.sim.get('payload_mass', 0.0) > 0 else None
-        metrics = compute_metrics(run_log, Ts, sim.config.effort_limit, pickup_time=pickup)
+        metrics = compute_metrics(run_log, Ts, sim_cfg.effort_limit, pickup_time=pickup)
         metrics['identifier_recoveries'] = int(recoveries[s])
         metrics['fallbacks'] = 0
         metrics['sim_saturation_count'] = int(saturation[s])
