@@ -21,6 +21,10 @@
 ``sernn-bench loop [--duration S] [--rounds N]``
     the recorded three-process lockstep loop over DDS beside a bare
     three-process rclpy ring, and the in-process loop (:mod:`sernn_bench.loop_bench`).
+``sernn-bench batch [--duration S] [--sizes 1,10,100,1000]``
+    samples/s of batched runs (:mod:`sernn_experiment.batched_loop`) beside the
+    single-run in-process loop measured in the same command
+    (:mod:`sernn_bench.batch_bench`).
 
 The commands and their command line are here (:func:`main` registers each
 sub-command with the function it runs); the report and the JSON form of
@@ -291,9 +295,10 @@ def main(argv=None):
     tp = sub.add_parser('timing', help='median time per online step')
     tp.set_defaults(command=timing)
     tp.add_argument('--steps', type=int, default=10000)
-    from sernn_bench import learners_bench, loop_bench, suite_bench
+    from sernn_bench import batch_bench, learners_bench, loop_bench, suite_bench
     suite_bench.add_parser(sub)
     loop_bench.add_parser(sub)
+    batch_bench.add_parser(sub)
     learners_bench.add_parser(sub).set_defaults(command=learners_bench.main)
     args = parser.parse_args(argv)
     return args.command(args)

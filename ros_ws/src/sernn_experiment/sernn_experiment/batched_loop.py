@@ -187,7 +187,7 @@ class _SingleArms:
                 sim.step(u_s)
 
 
-def run_batch(scenarios, dynamics='closed_form'):
+def run_batch(scenarios, dynamics='closed_form', timings=None):
     """Run S scenarios of equal shape at once (see the module docstring for what is supported).
 
     Parameters
@@ -198,6 +198,9 @@ def run_batch(scenarios, dynamics='closed_form'):
         The arms' core: vectorised closed form (fast; equal to the single runs
         within rounding, amplified by the closed loop) or the single
         simulators themselves (bit-identical, slow).
+    timings : dict, optional
+        Filled with the wall seconds of ``setup`` (validation, cores, reference
+        tables), ``loop`` (the K samples) and ``results`` (logs, metrics).
 
     Returns
     -------
@@ -214,6 +217,8 @@ def run_batch(scenarios, dynamics='closed_form'):
     from puma_sim.batched import BatchedArms
     from sernn_ident.batched import BatchedSERNN
 
+    import time
+    t_start = time.perf_counter()
     scenarios = [sc if isinstance(sc, Scenario) else load_scenario(sc) for sc in scenarios]
     sim_cfgs, nets, ctrl_cfgs, references, singles = check_batch(scenarios, dynamics)
     first = scenarios[0]
@@ -237,6 +242,7 @@ def run_batch(scenarios, dynamics='closed_form'):
     stopped_at = np.full(S, K)                 # the sample after which a run stopped
     stopped_saturation = np.zeros(S, dtype=int)
     stopped_recoveries = np.zeros(S, dtype=int)
+    t_loop = time.perf_counter()
     with np.errstate(all='ignore'):            # a blown-up run's numbers are dropped below
         for k in range(K):
             # /joint_states k: y(k) and the torque applied over the last step u(k-1)
@@ -269,6 +275,7 @@ def run_batch(scenarios, dynamics='closed_form'):
                 active &= ~blown
             if not active.any():
                 break
+    t_results = time.perf_counter()
     saturation = np.where(active, arms.saturation_count, stopped_saturation)
     recoveries = np.where(active, identifier.recoveries, stopped_recoveries)
     results = []
@@ -286,4 +293,7 @@ def run_batch(scenarios, dynamics='closed_form'):
         metrics['fallbacks'] = 0
         metrics['sim_saturation_count'] = int(saturation[s])
         results.append(RunResult(sc, run_log, metrics, int(recoveries[s]), 0))
+    if timings is not None:
+        timings.update(setup=t_loop - t_start, loop=t_results - t_loop,
+                       results=time.perf_counter() - t_results)
     return results

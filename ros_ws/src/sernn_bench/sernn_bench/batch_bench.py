@@ -1,0 +1,133 @@
+"""``sernn-bench batch``: samples/s of batched runs beside the single-run in-process loop.
+
+``sernn-bench batch [--duration S] [--sizes 1,10,100,1000] [--controller thesis|pd]
+[--repeats R] [--out FILE]``
+
+For each batch size S, in one command and interleaved so that load on the
+machine falls on both alike:
+
+* **single**: :func:`sernn_experiment.closed_loop.run` of ``thesis_7_4_2``
+  (``duration`` seconds, the chosen controller) just before the batch:
+  samples / wall seconds of the call (median of ``repeats``);
+* **batched**: :func:`sernn_experiment.batched_loop.run_batch` of S seeds of
+  the same scenario (closed-form arms): S x samples / wall seconds of the
+  whole call (set-up, loop, logs and metrics: ``end to end``) and of its
+  loop alone (``loop``).
+
+Printed: a table with the ratio batched / single of each size, the goals of
+issue 15 (10,000 samples/s for one run; 1,000,000 samples/s over 1,000
+runs) against what was reached, and the load average before and after.
+"""
+
+import json
+import os
+import time
+
+import numpy as np
+
+SCENARIO = 'thesis_7_4_2'
+CONTROLLERS = {'thesis': {'preset': 'thesis'}, 'pd': {'mode': 'pd'}}
+GOAL_SINGLE, GOAL_BATCH, GOAL_BATCH_RUNS = 10_000, 1_000_000, 1000
+
+
+def base_scenario(duration, controller):
+    """The benchmarked scenario: :data:`SCENARIO` for ``duration`` s with ``controller``."""
+    from sernn_experiment.scenario import load_scenario
+    return load_scenario(SCENARIO).with_changes(duration=duration,
+                                                controller=CONTROLLERS[controller])
+
+
+def single_rate(scenario):
+    """Samples per wall second of one in-process run."""
+    from sernn_experiment.closed_loop import run
+    t0 = time.perf_counter()
+    result = run(scenario)
+    return len(result.log['t']) / (time.perf_counter() - t0)
+
+
+def batch_rates(scenario, size):
+    """(end-to-end, loop-only) samples per wall second of a batch of ``size`` seeds."""
+    from sernn_experiment.batched_loop import run_batch
+    runs = [scenario.with_changes(seed=s) for s in range(size)]
+    timings = {}
+    t0 = time.perf_counter()
+    results = run_batch(runs, timings=timings)
+    wall = time.perf_counter() - t0
+    samples = sum(len(r.log['t']) for r in results)
+    return samples / wall, samples / timings['loop']
+
+
+def measure(duration, sizes, controller, repeats):
+    """Rows ``{size, single, batched, loop}`` (samples/s; single: median of ``repeats``)."""
+    scenario = base_scenario(duration, controller)
+    single_rate(scenario)                         # imports and caches warm, not timed
+    rows = []
+    for size in sizes:
+        single = float(np.median([single_rate(scenario) for _ in range(repeats)]))
+        batched, loop = batch_rates(scenario, size)
+        rows.append({'size': size, 'single': single, 'batched': batched, 'loop': loop})
+        print(f'[batch] S={size}: single {single:.0f}, batched {batched:.0f} '
+              f'(loop {loop:.0f}) samples/s', flush=True)
+    return rows
+
+
+def table(rows, duration, controller):
+    """The printed table: one row per batch size, the ratio to the single run beside it."""
+    lines = [f'{SCENARIO}, controller {controller}, {duration:g} s per run '
+             f'({int(round(duration / 0.01))} samples); samples/s',
+             f'{"runs S":>7s} {"batched (end to end)":>21s} {"batched (loop)":>15s} '
+             f'{"single run":>11s} {"ratio":>7s}']
+    for r in rows:
+        lines.append(f'{r["size"]:7d} {r["batched"]:21.0f} {r["loop"]:15.0f} '
+                     f'{r["single"]:11.0f} {r["batched"] / r["single"]:7.1f}')
+    return '\n'.join(lines)
+
+
+def goals(rows):
+    """The goals of issue 15 against the measured rates (lines of text)."""
+    single = float(np.median([r['single'] for r in rows]))
+    lines = [f'goal single run >= {GOAL_SINGLE} samples/s: {single:.0f} '
+             f'({"reached" if single >= GOAL_SINGLE else "not reached"})']
+    big = [r for r in rows if r['size'] >= GOAL_BATCH_RUNS]
+    if big:
+        rate = big[-1]['batched']
+        lines.append(f'goal batched >= {GOAL_BATCH} samples/s over {GOAL_BATCH_RUNS} runs: '
+                     f'{rate:.0f} end to end, {big[-1]["loop"]:.0f} loop only '
+                     f'({"reached" if rate >= GOAL_BATCH else "not reached"})')
+    return lines
+
+
+def main(args):
+    """``sernn-bench batch``: the table of the module docstring."""
+    sizes = [int(s) for s in args.sizes.split(',')]
+    load_before = os.getloadavg()
+    print(f'[batch] {SCENARIO}, {args.duration:g} s per run, controller {args.controller}, '
+          f'sizes {sizes}; load average {load_before[0]:.2f} {load_before[1]:.2f} '
+          f'{load_before[2]:.2f}', flush=True)
+    rows = measure(args.duration, sizes, args.controller, args.repeats)
+    load_after = os.getloadavg()
+    print(table(rows, args.duration, args.controller))
+    print('\n'.join(goals(rows)))
+    print(f'load average after: {load_after[0]:.2f} {load_after[1]:.2f} {load_after[2]:.2f}; '
+          f'{os.cpu_count()} CPUs')
+    if args.out:
+        with open(args.out, 'w') as fh:
+            json.dump({'rows': rows, 'duration': args.duration, 'controller': args.controller,
+                       'load_before': load_before, 'load_after': load_after}, fh, indent=1)
+    return 0
+
+
+def add_parser(sub):
+    """Register ``batch`` on the ``sernn-bench`` sub-parsers."""
+    bp = sub.add_parser('batch', help='batched runs vs the single in-process loop, samples/s')
+    bp.set_defaults(command=main)
+    bp.add_argument('--duration', type=float, default=1.0,
+                    help='sim seconds per run (default 1: 100 samples)')
+    bp.add_argument('--sizes', default='1,10,100,1000',
+                    help='comma-separated batch sizes (default 1,10,100,1000)')
+    bp.add_argument('--controller', default='thesis', choices=sorted(CONTROLLERS),
+                    help='thesis LOQ law or the PD baseline (default thesis)')
+    bp.add_argument('--repeats', type=int, default=3,
+                    help='single runs per size, median (default 3)')
+    bp.add_argument('--out', default=None, help='JSON file for the rows')
+    return bp
