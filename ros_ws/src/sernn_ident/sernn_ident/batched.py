@@ -111,6 +111,7 @@ class BatchedSERNN:
         self.recoveries = np.zeros(S, dtype=int)
         self.samples = 0
         self._x_o = None
+        self._pool = []                  # buffers of P's shape (see _buffers)
         self._averaged = cfg.vff_signal == 'averaged' and cfg.forgetting == 'variable'
 
     # -- one sample ------------------------------------------------------------
@@ -196,9 +197,16 @@ class BatchedSERNN:
         # eq. 5.5: P(k) = [P - P x x^T P / (gamma + x^T P x)] / gamma
         Px = np.matmul(P_prev, X[:, :, :, None])[:, :, :, 0]               # (S, L, n)
         denom = gamma + np.einsum('sli,sli->sl', X, Px)
-        P_new = (P_prev - Px[:, :, :, None] * Px[:, :, None, :] / denom[:, :, None, None]) \
-            / gamma[:, :, None, None]
-        P_new = 0.5 * (P_new + np.swapaxes(P_new, 2, 3))
+        # the single estimator's expression, operation by operation, into two buffers
+        # that no state refers to (a fresh 4-d temporary per operation costs more than
+        # the arithmetic): t = (P - Px Px^T / denom) / gamma; P(k) = 0.5 (t + t^T)
+        t, P_new = self._buffers()
+        np.einsum('sli,slj->slij', Px, Px, out=t)             # Px_i Px_j: the same products
+        np.divide(t, denom[:, :, None, None], out=t)
+        np.subtract(P_prev, t, out=t)
+        np.divide(t, gamma[:, :, None, None], out=t)
+        np.add(t, np.swapaxes(t, 2, 3), out=P_new)
+        np.multiply(0.5, P_new, out=P_new)
         P_new = self._bound_trace(P_new)
         # eq. 5.4: e(k) = z(k) - x^T w(k-1);  w(k) = w(k-1) + P(k) x e(k)
         e = z - np.einsum('sli,sli->sl', X, self.W)
@@ -220,6 +228,15 @@ class BatchedSERNN:
         self.has_x_prev = np.ones(S, dtype=bool)
         self.z_prev = z
         self.e_prior_prev = e
+
+    def _buffers(self):
+        """Two arrays of P's shape that no state (P, P_seed) refers to."""
+        taken = {id(self.P), id(self.P_seed)}
+        free = [b for b in self._pool if id(b) not in taken]
+        while len(free) < 2:
+            free.append(np.empty_like(self.P))
+            self._pool.append(free[-1])
+        return free[0], free[1]
 
     def _bound_trace(self, P):
         """Extension (off in the thesis presets): rescale P_j into [trace_min, trace_max]."""
