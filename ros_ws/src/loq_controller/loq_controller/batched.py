@@ -96,9 +96,12 @@ class BatchedController:
     def __init__(self, configs, tables):
         configs = list(configs)
         cfg = configs[0]
+        check_supported(cfg)
+        shared = {k: v for k, v in vars(cfg).items() if k not in PER_RUN}
         for c in configs:
-            check_supported(c)
-            for key, value in c.to_dict().items():
+            if {k: v for k, v in vars(c).items() if k not in PER_RUN} == shared:
+                continue
+            for key, value in vars(c).items():
                 if key not in PER_RUN and value != getattr(cfg, key):
                     raise ValueError(f'batched controller: controller.{key} differs between '
                                      f'runs ({getattr(cfg, key)!r}, {value!r}); only '

@@ -193,8 +193,8 @@ class BatchedArms:
 
         def stack(name):
             # joint-major (3, S), like the state
-            return np.array([np.broadcast_to(getattr(c, name), (3,)) for c in configs],
-                            dtype=float).T.copy()
+            # (SimulatorConfig's per-joint arrays are validated to shape (n,))
+            return np.array([getattr(c, name) for c in configs], dtype=float).T.copy()
 
         self.effort_limit = stack('effort_limit')
         self.viscous, self.coulomb = stack('viscous_friction'), stack('coulomb_friction')

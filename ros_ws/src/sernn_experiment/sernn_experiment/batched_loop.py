@@ -144,9 +144,10 @@ def check_batch(scenarios, dynamics='closed_form'):
         ctrl_cfg = copy.copy(base)
         ctrl_cfg.dither_seed = sc.controller['dither_seed']
         ctrl_cfgs.append(ctrl_cfg)
-        spec = sc.absolute_reference()
-        references.append(cached('ref', (repr(spec), repr(ctrl_cfg.q0)),
-                                 lambda: Reference.from_dict(spec, ctrl_cfg.q0)))
+        # one Reference per distinct reference and arm (a limit-relative one depends on it)
+        references.append(cached('ref', (repr(sc.reference), repr(sorted(params.items()))),
+                                 lambda: Reference.from_dict(sc.absolute_reference(),
+                                                             ctrl_cfg.q0)))
     return sim_cfgs, nets, ctrl_cfgs, references, singles
 
 
