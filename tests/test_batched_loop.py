@@ -1,16 +1,20 @@
 """Batched runs (issue 15) equal the single in-process runs.
 
 * ``dynamics='pinocchio'`` (batched identifier and controller, the single
-  simulators): every log array is bit-identical to ``closed_loop.run`` of
-  each scenario (``np.array_equal``), for the thesis LOQ law and the PD
-  baseline, several seeds, two references and noise/payload conditions in
-  one batch, MRLS and the divergence guard.
+  simulators): every log array and metric is bit-identical to
+  ``closed_loop.run`` of each scenario (``np.array_equal``), for the
+  default LOQ controller (start-up, hand-over, supervisor fallback, dither,
+  observer, B floor), the thesis law and the PD baseline, several seeds,
+  two references and noise/payload conditions in one batch, MRLS and the
+  divergence guard.
 * ``dynamics='closed_form'`` (the vectorised Appendix A arms): the dynamics
   differ from Pinocchio's ABA by rounding only (relative 1e-13 here); the
-  closed loop carries that on: the PD runs stay at rounding level (1e-13),
-  the adaptive LOQ runs start at it (1e-18 of the signal) and the learning
-  identifier amplifies it (x10 about every 2 samples in the first 0.3 s, to
-  1e-6 .. 3e-5 at 0.5 s), as two single runs with a 1e-15 perturbation would.
+  closed loop carries that on: the PD runs and the default controller
+  (whose start-up PD trains the identifier first) stay at rounding level
+  (below 1e-9 of the signal over 1.2 s); the thesis law's runs start at it
+  (1e-18 of the signal) and its dead-beat action on the learning identifier
+  amplifies it (x10 about every 2 samples in the first 0.3 s, to 1e-6 ..
+  3e-5 at 0.5 s), as two single runs with a 1e-15 perturbation would.
 * Options outside the supported subset are refused by name.
 """
 
@@ -27,11 +31,12 @@ from sernn_experiment.scenario import load_scenario
 
 DURATION = 0.5          # [s]: 50 samples
 THESIS = {'preset': 'thesis'}
+DEFAULT = {'preset': 'default'}
 PD = {'mode': 'pd'}
 
 
-def scenarios(name, controller, seeds, **changes):
-    base = load_scenario(name).with_changes(controller=controller, duration=DURATION,
+def scenarios(name, controller, seeds, duration=DURATION, **changes):
+    base = load_scenario(name).with_changes(controller=controller, duration=duration,
                                             **changes)
     return [base.with_changes(seed=s) for s in seeds]
 
@@ -59,6 +64,18 @@ def test_batch_with_single_arms_is_bit_identical(controller):
     assert_bit_identical(batch, singles)
     # the runs differ from each other: the batch does not mix them up
     assert not np.array_equal(batch[1].log['u'], batch[2].log['u'])
+
+
+def test_default_controller_bit_identical_through_every_phase():
+    # 1.5 s: start-up PD (0.3 s at least), blended hand-over, LOQ; seed 3 of 7.4.2 falls
+    # back (supervisor); dither and observer on
+    runs = scenarios('thesis_7_4_2', DEFAULT, [1, 3], duration=1.5) + scenarios(
+        'thesis_7_4_1', DEFAULT, [2], duration=1.5)
+    singles = [run(sc) for sc in runs]
+    phases = [set(np.unique(s.log['phase'])) for s in singles]
+    assert phases[0] >= {0, 1, 2} and 3 in phases[1]          # startup, blend, loq; fallback
+    assert singles[1].fallbacks >= 1
+    assert_bit_identical(run_batch(runs, dynamics='pinocchio'), singles)
 
 
 def test_mrls_and_guard_recoveries_bit_identical():
@@ -144,7 +161,20 @@ def test_closed_form_batch_pd_stays_at_rounding_level():
         assert b.metrics['torque_rms'] == pytest.approx(s.metrics['torque_rms'], rel=1e-10)
 
 
-def test_closed_form_batch_loq_starts_at_rounding_level():
+def test_closed_form_batch_default_controller_stays_at_rounding_level():
+    # the start-up PD trains the identifier before the law takes over: no amplification
+    runs = scenarios('thesis_7_4_2', DEFAULT, [1, 3], duration=1.2)
+    singles = [run(sc) for sc in runs]
+    batch = run_batch(runs)
+    for key in ('q', 'u', 'E_o'):
+        assert relative_difference(batch, singles, key).max() < 1e-9, key
+    for b, s in zip(batch, singles):
+        assert np.array_equal(b.log['phase'], s.log['phase'])
+        assert b.metrics['rms_true_position'] == pytest.approx(s.metrics['rms_true_position'],
+                                                               rel=1e-9)
+
+
+def test_closed_form_batch_thesis_law_starts_at_rounding_level():
     runs = scenarios('thesis_7_4_2', THESIS, [1, 2]) + scenarios('thesis_7_4_1', THESIS, [3])
     singles = [run(sc) for sc in runs]
     batch = run_batch(runs)
@@ -165,13 +195,11 @@ def refused(runs, **kwargs):
 
 def test_unsupported_options_are_refused_by_name():
     base = load_scenario('thesis_7_4_2').with_changes(duration=0.05)
-    # the default controller preset: start-up phase, supervisor, dither
-    message = refused([base])
-    assert "controller.startup=True is not supported with mode 'loq'" in message
-    assert 'supported: False' in message
-    message = refused([base.with_changes(controller={'preset': 'thesis', 'dither_amplitude':
-                                                     [1.0, 0.0, 0.0]})])
-    assert 'controller.dither_amplitude=[1.0, 0.0, 0.0] is not supported' in message
+    message = refused([base.with_changes(controller={'weight_filter_time': 0.05})])
+    assert "controller.weight_filter_time=0.05 is not supported with mode 'loq'" in message
+    assert 'supported: 0.0' in message
+    message = refused([base.with_changes(controller={'velocity_approach': [0.5, 1.0, 1.0]})])
+    assert 'controller.velocity_approach=[0.5, 1.0, 1.0] is not supported' in message
     pd = base.with_changes(controller=PD)
     assert "controller.mode='computed_torque' is not supported" in refused(
         [base.with_changes(controller={'mode': 'computed_torque'})])
@@ -180,4 +208,5 @@ def test_unsupported_options_are_refused_by_name():
     assert "identifier.scaling='auto' is not supported" in refused(
         [pd.with_changes(identifier={'overrides': {'scaling': 'auto'}})])
     assert 'duration differs between runs' in refused([pd, pd.with_changes(duration=0.1)])
+    assert 'controller.mode differs between runs' in refused([pd, base])
     assert "dynamics='jax' is not supported" in refused([pd], dynamics='jax')

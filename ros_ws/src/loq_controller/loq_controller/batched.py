@@ -1,4 +1,4 @@
-"""S LOQ controllers stepped at once: the thesis law and the PD baseline on stacks (no ROS).
+"""S LOQ controllers stepped at once: the LOQ law and the PD baseline on stacks (no ROS).
 
 :class:`BatchedController` does for S runs what
 :meth:`loq_controller.controller.LoqController.compute` does for one, every
@@ -6,28 +6,38 @@ array with a leading run axis S, the same operations in the same order:
 
 * position ``Y(k)`` by the trapezoidal rule (eq. 2.48) from the known rest
   position, ``Y(k+1)`` by eq. 7.5 (:mod:`loq_controller.position_estimate`);
-* the safe law ``tau = Kp (q_d - Y) + Kd (qd_d - ydot) + Ki I`` (:class:`~.baselines.PDController`,
-  integral clamped);
+* the safe law ``tau = Kp (q_d - Y) + Kd (qd_d - ydot) + Ki I``
+  (:class:`~.baselines.PDController`, integral clamped);
 * mode ``pd``: that law;
-* mode ``loq`` in the thesis reading (the ``thesis`` preset: no start-up, no
-  supervisor, no dither, observer, B floor, filters or rate limit)::
+* mode ``loq``::
 
       r = v_d(k+1) - A^T ydot(k) - C^T E_o(k) - rho (p(k+1) - p_d(k+1))     (7.1, 7.3)
       U*(k) = (R + B Q B^T)^-1 B Q r                                         (7.4 corrected)
 
-  with ``v_d = ginv(ydot_d)``, ``p = ginv(Y)`` (or the linear reading), and a
-  non-finite U* replaced by 0 (the thesis core's rule without a safe law);
+  with ``v_d = ginv(ydot_d)``, ``p = ginv(Y)`` (or the linear reading), and
+  the measures of the ``default`` preset, each as its switch says: the B
+  singular-value floor, the velocity observer (:class:`.batched_supervisor.BatchedObserver`),
+  the start-up phase and supervisor with the blended hand-over
+  ``u = (1 - alpha) u_safe + alpha U*`` (:class:`.batched_supervisor.BatchedSupervisor`),
+  the Gaussian dither (each run's own generator, ``dither_seed``), the
+  torque-rate limit; without start-up and supervisor (``thesis``) a
+  non-finite U* gives 0;
 * the non-finite guard and, with ``clip_torque``, the clip to ``torque_limit``.
 
 The reference is read from tables (:func:`reference_table`) filled by the
 single controller's own :class:`~.references.Reference`, so the numbers are
 the single controller's bit for bit (tests/test_batched_loop.py).
-:func:`check_supported` refuses every other option by name.
+:func:`check_supported` refuses every other option by name (weight filter,
+velocity blend, velocity approach, increment weight, identified dither,
+relative effort weight, identified safe law, probed start-up, measured
+position, delay compensation, computed torque).
 """
 
 import numpy as np
 
 from sernn_ident.activation import Activation
+
+from .batched_supervisor import BatchedObserver, BatchedSupervisor
 
 __all__ = ['BatchedController', 'check_supported', 'reference_table', 'PER_RUN']
 
@@ -38,13 +48,11 @@ PER_RUN = ('q0', 'torque_limit', 'Q', 'R', 'rho', 'pd_kp', 'pd_kd', 'pd_ki', 'di
 REQUIRED = {
     'pd': {'position_source': ('integrated',), 'delay_compensation': ('none', 'auto')},
     'loq': {'position_source': ('integrated',), 'delay_compensation': ('none', 'auto'),
-            'startup': (False,), 'supervisor': (False,), 'torque_rate_limit': (0.0,),
-            'weight_filter_time': (0.0,), 'b_min_singular_ratio': (0.0,),
-            'velocity_blend': (1.0,), 'velocity_observer_gain': (1.0,),
-            'effort_weight': ('absolute',), 'safe_law': ('fixed',)},
+            'weight_filter_time': (0.0,), 'velocity_blend': (1.0,),
+            'effort_weight': ('absolute',), 'safe_law': ('fixed',), 'startup_law': ('fixed',)},
 }
 #: per-joint options that must be all zero (loq) / all one (loq).
-ZERO_LISTS = ('dither_amplitude', 'dither_velocity', 'increment_weight')
+ZERO_LISTS = ('dither_velocity', 'increment_weight')
 ONE_LISTS = ('velocity_approach',)
 
 
@@ -126,6 +134,15 @@ class BatchedController:
         order = list(unique)
         self._ref_index = np.array([order.index(id(t)) for t in tables])
         self._tables = tuple(np.stack([unique[i][j] for i in order]) for j in range(4))
+        self.supervisor = BatchedSupervisor(cfg, self.torque_limit)
+        self.observer = (BatchedObserver(cfg.velocity_observer_gain, self.activation, self.S,
+                                         self.n)
+                         if cfg.velocity_observer_gain < 1.0 and cfg.mode == 'loq' else None)
+        self.sigma = np.asarray(cfg.dither_amplitude, dtype=float)
+        self._rngs = [np.random.default_rng(c.dither_seed) for c in configs]
+        self._dither_block = None
+        self._dithers = 0
+        self._u_prev = np.zeros((self.S, self.n))
         self.k = 0
         self.position = None
         self.integral = np.zeros((self.S, self.n))
@@ -188,24 +205,55 @@ class BatchedController:
             q_d_next = q_d + qd_d * Ts
         u_safe = self._safe_law(q_d, qd_d, Y, ydot)
         if cfg.mode == 'pd':
-            u, alpha = u_safe, 0.0
+            u, alpha, phase = u_safe, np.zeros(self.S), None
         else:
-            u_loq = self._loq(ydot, snapshot, qd_d_next, Y_next, q_d_next)
-            alpha = 1.0
-            # no safe law in the thesis reading: a non-finite U* gives 0
+            u_loq, E_o = self._loq(ydot, snapshot, qd_d_next, Y_next, q_d_next)
+            t = k * Ts
+            alpha = self.supervisor.step(t, E_o, u_loq, Y - q_d)
+            phase = self.supervisor.phase
+            if not cfg.startup and not cfg.supervisor:
+                alpha = np.ones(self.S)
             finite = np.isfinite(u_loq).all(axis=1)
-            u = np.where(finite[:, None], (1.0 - alpha) * u_safe + alpha * u_loq, 0.0)
-        u = self._finish(u)
-        self.last = {'Y': Y.copy(), 'q_d': q_d, 'qd_d': qd_d, 'alpha': alpha}
+            # blended hand-over: u = (1 - alpha) u_safe + alpha U*; the safe law (or 0
+            # without start-up and supervisor) where alpha <= 0 or U* is not finite
+            fallback = u_safe if (cfg.startup or cfg.supervisor) else np.zeros_like(u_safe)
+            blended = (1.0 - alpha)[:, None] * u_safe + alpha[:, None] * u_loq
+            u = np.where(((alpha <= 0.0) | ~finite)[:, None], fallback, blended)
+            if (self.sigma > 0.0).any() and (cfg.dither_time == 0.0 or t < cfg.dither_time):
+                # persistently exciting dither, N(0, sigma_d^2) per joint, each run's stream
+                u = u + self._dither() * self.sigma
+        u = self._finish(u, rate_limit=alpha > 0.0 if cfg.mode == 'loq' else None)
+        self.last = {'Y': Y.copy(), 'q_d': q_d, 'qd_d': qd_d, 'alpha': alpha, 'phase': phase}
         return u
 
+    def _dither(self):
+        """This sample's standard normal draws (S, P), from each run's generator in blocks
+        (the same numbers as one draw of P per sample)."""
+        i = self._dithers % 256
+        if i == 0:
+            self._dither_block = np.stack([rng.standard_normal((256, self.n))
+                                           for rng in self._rngs])
+        self._dithers += 1
+        return self._dither_block[:, i]
+
     def _loq(self, ydot, snapshot, qd_d_next, Y_next, q_d_next):
-        """U*(k) of eq. 7.4 (corrected) per run (:func:`~.control_law.loq_target`,
-        :func:`~.control_law.loq_control`)."""
-        n, act = self.n, self.activation
+        """``(U*(k), E_o(k))`` of eq. 7.4 (corrected) per run (``LoqController._loq``:
+        :func:`~.control_law.loq_target`, :func:`~.control_law.loq_control`)."""
+        cfg, n, act = self.cfg, self.n, self.activation
         A, B, C = snapshot['A'], snapshot['B'], snapshot['C']
         E_o = snapshot['E_o']
-        if self.cfg.position_observation == 'ginv':
+        B_law = B
+        if cfg.b_min_singular_ratio > 0.0:
+            # B <- U diag(max(s, ratio s_max)) V^T   (projection away from singular)
+            with np.errstate(all='ignore'):
+                U_, s, Vt = self._svd(B)
+                s = np.maximum(s, cfg.b_min_singular_ratio * s[:, :1])
+                B_law = (U_ * s[:, None, :]) @ Vt
+        E_m = E_o
+        if self.observer is not None:
+            # xhat(k) on the identifier's own one-step model replaces ydot(k), E_o(k)
+            ydot, E_m = self.observer.estimate(ydot, A, B, C, E_o)
+        if cfg.position_observation == 'ginv':
             # v_d(k+1) = ginv(ydot_d(k+1)); p = ginv(Y(k+1)), p_d = ginv(Y_d(k+1))   (7.1)
             stacked = act.ginv(np.concatenate((qd_d_next, Y_next, q_d_next), axis=1),
                                count=False).reshape(self.S, 3, n)
@@ -218,17 +266,33 @@ class BatchedController:
             return np.matmul(M, x[:, :, None])[:, :, 0]
 
         # r = v_d(k+1) - A^T ydot(k) - C^T E_o(k) - rho (p(k+1) - p_d(k+1))
-        r = v_d_next - mv(np.swapaxes(A, 1, 2), ydot) - mv(np.swapaxes(C, 1, 2), E_o) \
+        r = v_d_next - mv(np.swapaxes(A, 1, 2), ydot) - mv(np.swapaxes(C, 1, 2), E_m) \
             - mv(self.rho, p_next - p_d_next)
         with np.errstate(all='ignore'):
             # H = R + B Q B^T ;  U* = H^-1 B Q r
-            BQ = B @ self.Q
-            H = self.R + BQ @ np.swapaxes(B, 1, 2)
+            BQ = B_law @ self.Q
+            H = self.R + BQ @ np.swapaxes(B_law, 1, 2)
             rhs = mv(BQ, r)
             try:
-                return np.linalg.solve(H, rhs[:, :, None])[:, :, 0]
+                u = np.linalg.solve(H, rhs[:, :, None])[:, :, 0]
             except np.linalg.LinAlgError:
-                return np.array([self._solve_one(H[s], rhs[s]) for s in range(self.S)])
+                u = np.array([self._solve_one(H[s], rhs[s]) for s in range(self.S)])
+        return u, E_o
+
+    def _svd(self, B):
+        """np.linalg.svd per run; a run whose B has no SVD (non-finite) gets NaN."""
+        n = B.shape[1]
+        try:
+            return np.linalg.svd(B)
+        except np.linalg.LinAlgError:
+            out = [np.full((self.S,) + shape, np.nan) for shape in ((n, n), (n,), (n, n))]
+            for s in range(self.S):
+                try:
+                    for o, part in zip(out, np.linalg.svd(B[s])):
+                        o[s] = part
+                except np.linalg.LinAlgError:
+                    pass
+            return out
 
     @staticmethod
     def _solve_one(H, rhs):
@@ -238,13 +302,22 @@ class BatchedController:
         except np.linalg.LinAlgError:
             return np.linalg.lstsq(H, rhs, rcond=None)[0]
 
-    def _finish(self, u):
-        """Non-finite guard and, with ``clip_torque``, the actuator clip."""
+    def _finish(self, u, rate_limit=None):
+        """Non-finite guard, torque-rate limit (runs where ``rate_limit``), actuator clip."""
+        cfg = self.cfg
         finite = np.isfinite(u)
         if not finite.all():
             self.nonfinite_count += ~finite.all(axis=1)
             u = np.where(finite, u, 0.0)
-        if self.cfg.clip_torque:
+        if rate_limit is not None and cfg.torque_rate_limit > 0.0 and self.k > 1:
+            # |U(k) - U(k-1)| <= rate_limit Ts
+            step = cfg.torque_rate_limit * cfg.Ts
+            limited = np.clip(u, self._u_prev - step, self._u_prev + step)
+            u = np.where(rate_limit[:, None], limited, u)
+        if cfg.clip_torque:
             lim = self.torque_limit
             u = np.minimum(np.maximum(u, -lim), lim)
+        self._u_prev = u.copy()
+        if self.observer is not None:
+            self.observer.applied(u)
         return u

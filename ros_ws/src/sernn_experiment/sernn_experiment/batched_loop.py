@@ -24,32 +24,38 @@ Equality with the single runs (tests/test_batched_loop.py):
 * ``dynamics='closed_form'`` (default, the fast one): the arms are the
   closed-form Appendix A dynamics vectorised over the runs, which differ
   from Pinocchio's ABA by rounding (relative ~1e-15 per evaluation).  The
-  closed loop (adaptive identifier, noise) then amplifies that difference
-  over time; the tests bound it (rtol 1e-6 on the first 100 samples) and
-  check the metrics of 1 s runs agree to 1e-6.
+  closed loop carries that on: PD runs and the default LOQ controller stay
+  at rounding level (below 1e-9 of the signal over 1.2 s, metrics to 1e-9);
+  the thesis law (dead-beat on an untrained identifier from the first
+  sample) amplifies it about x10 every 2 samples early on, to 1e-6 .. 3e-5
+  of the signal at 0.5 s and metrics within about 1e-3 (relative) at 1 s:
+  the difference two single runs with a 1e-15 perturbation show as well.
 
 Supported (everything else is refused up front by a ``ValueError`` naming
 the option and its value, never run differently):
 
 * runs of one shape: same duration, ``sim.sample_time``, integrator and
-  substeps, ``puma3`` arm without the actuator model; seeds, references,
-  noise variance, payload, disturbance, friction, initial position, limits
-  and the controller's gains (``Q``, ``R``, ``rho``, ``pd_k*``) may differ;
+  substeps, ``puma3`` arm without the actuator model (``closed_form``; any
+  arm with ``pinocchio``); seeds, references, noise variance, payload,
+  disturbance, friction, initial position, effort limits and the
+  controller's gains (``Q``, ``R``, ``rho``, ``pd_kp/kd/ki``) may differ;
 * identifier: the single-layer SERNN with linear observation, no scaling,
   order 1, numpy kernel; SRLS or MRLS, every forgetting and reset option;
   one identifier configuration for the batch; ``y_des``, ``input_signal``;
-* controller ``mode: pd`` (any preset), and ``mode: loq`` in the thesis
-  reading (``preset: thesis``: no start-up, supervisor, dither, observer,
-  B floor, weight filter, rate limit; ``effort_weight: absolute``);
-  ``position_source: integrated``; lockstep order (``command_delay`` 0).
-  The default controller preset's LOQ (start-up, supervisor, observer,
-  dither) is not batched.
+* controller ``mode: pd``, and ``mode: loq`` with the ``default`` and
+  ``thesis`` presets and their switches (start-up, supervisor, clip, B
+  floor, observer, dither, torque-rate limit, reference prediction,
+  position observation); not: ``computed_torque``, ``weight_filter_time``,
+  ``velocity_blend``, ``velocity_approach``, ``increment_weight``,
+  ``dither_velocity``, ``effort_weight: relative``, ``safe_law:
+  identified``, ``startup_law: probed``, ``position_source: measured``,
+  ``delay_compensation: predict``; lockstep order (``command_delay`` 0).
 
 Usage::
 
     from sernn_experiment.batched_loop import run_batch
     from sernn_experiment.scenario import load_scenario
-    base = load_scenario('thesis_7_4_2').with_changes(controller={'preset': 'thesis'})
+    base = load_scenario('thesis_7_4_2')
     results = run_batch([base.with_changes(seed=s) for s in range(100)])
 """
 
@@ -235,7 +241,7 @@ def run_batch(scenarios, dynamics='closed_form', timings=None):
     controller = BatchedController(ctrl_cfgs, [tables[id(r)] for r in references])
     use_y_des = ident['y_des'] == 'reference' and nets[0].cfg.vff_signal == 'averaged'
     commanded = ident.get('input_signal', 'applied') == 'commanded'
-    phase = PHASE_CODES['pd' if controller.cfg.mode == 'pd' else 'loq']
+    phase = np.full((S, K), PHASE_CODES['pd' if controller.cfg.mode == 'pd' else 'loq'])
 
     log = {name: np.full((S, K, P), np.nan) for name in _LOGGED}
     alpha = np.zeros((S, K))
@@ -243,6 +249,7 @@ def run_batch(scenarios, dynamics='closed_form', timings=None):
     stopped_at = np.full(S, K)                 # the sample after which a run stopped
     stopped_saturation = np.zeros(S, dtype=int)
     stopped_recoveries = np.zeros(S, dtype=int)
+    stopped_fallbacks = np.zeros(S, dtype=int)
     t_loop = time.perf_counter()
     with np.errstate(all='ignore'):            # a blown-up run's numbers are dropped below
         for k in range(K):
@@ -260,6 +267,8 @@ def run_batch(scenarios, dynamics='closed_form', timings=None):
                        E_o=snapshot['E_o'], gamma=snapshot['forgetting'],
                        trace=snapshot['covariance_trace'])
             alpha[:, k] = info['alpha']
+            if info['phase'] is not None:
+                phase[:, k] = info['phase']
             if dynamics == 'closed_form':
                 arms.step(u)
             else:
@@ -272,6 +281,7 @@ def run_batch(scenarios, dynamics='closed_form', timings=None):
             if blown.any():                    # the arm itself blew up: stop that run
                 stopped_saturation[blown] = arms.saturation_count[blown]
                 stopped_recoveries[blown] = identifier.recoveries[blown]
+                stopped_fallbacks[blown] = controller.supervisor.fallback_count[blown]
                 stopped_at[blown] = k + 1
                 active &= ~blown
             if not active.any():
@@ -279,21 +289,23 @@ def run_batch(scenarios, dynamics='closed_form', timings=None):
     t_results = time.perf_counter()
     saturation = np.where(active, arms.saturation_count, stopped_saturation)
     recoveries = np.where(active, identifier.recoveries, stopped_recoveries)
+    fallbacks = np.where(active, controller.supervisor.fallback_count, stopped_fallbacks) \
+        if controller.cfg.mode == 'loq' else np.zeros(S, dtype=int)
     results = []
     for s, (sc, sim_cfg) in enumerate(zip(scenarios, sim_cfgs)):
         run_log = {name: log[name][s] for name in _LOGGED}
         run_log['t'] = np.arange(K) * Ts
         run_log['alpha'] = alpha[s]
-        run_log['phase'] = np.full(K, phase, dtype=int)
+        run_log['phase'] = phase[s].astype(int)
         run_log['alpha'][stopped_at[s]:] = 0.0
         run_log['phase'][stopped_at[s]:] = 0
         pickup = sc.sim.get('payload_pickup_time', 3.0) \
             if sc.sim.get('payload_mass', 0.0) > 0 else None
         metrics = compute_metrics(run_log, Ts, sim_cfg.effort_limit, pickup_time=pickup)
         metrics['identifier_recoveries'] = int(recoveries[s])
-        metrics['fallbacks'] = 0
+        metrics['fallbacks'] = int(fallbacks[s])
         metrics['sim_saturation_count'] = int(saturation[s])
-        results.append(RunResult(sc, run_log, metrics, int(recoveries[s]), 0))
+        results.append(RunResult(sc, run_log, metrics, int(recoveries[s]), int(fallbacks[s])))
     if timings is not None:
         timings.update(setup=t_loop - t_start, loop=t_results - t_loop,
                        results=time.perf_counter() - t_results)
