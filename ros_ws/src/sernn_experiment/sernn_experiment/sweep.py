@@ -3,6 +3,7 @@
     python -m sernn_experiment.sweep [--quick] [--seeds 50] [--workers N | --serial |
                                      --scheduler ADDRESS] [--out results/sweep]
                                      [--ablation] [--duration 20]
+                                     [--batched [closed_form|pinocchio]] [--batch-size 250]
 
 * conditions: ``7.4.1`` and ``7.4.2`` (simulator and identifier sections of
   ``thesis_7_4_1.yaml`` / ``thesis_7_4_2.yaml``), or any scenario file (name
@@ -24,7 +25,12 @@ Writes ``sweep.json`` (every run's metrics) and ``sweep.md`` (median and
 worst per condition and controller) into ``--out``; progress on stderr.
 The runs execute on a local Dask cluster (``--workers N``, under ``nice``),
 a Dask scheduler (``--scheduler ADDRESS``) or serially in this process
-(``--serial``): :mod:`sernn_experiment.sweep_engine`.
+(``--serial``): :mod:`sernn_experiment.sweep_engine`.  ``--batched`` runs
+the runs of one condition and controller together
+(:func:`sernn_experiment.batched_loop.run_batch`, at most ``--batch-size``
+a batch, each batch one task of the engine); a group ``run_batch`` refuses
+(e.g. computed torque, an arm other than puma3 with the closed-form arms)
+runs one by one, said on stderr.
 """
 
 import json
@@ -77,9 +83,8 @@ def _identifier_changes(ctrl):
     return ident or None
 
 
-def _run_one(task):
-    """Worker: one run -> (task, metrics)."""
-    from .closed_loop import run
+def _scenario(task):
+    """The scenario of one sweep task ``(condition, reference, controller, seed, duration)``."""
     from .scenario import load_scenario
 
     condition, reference, controller, seed, duration = task
@@ -90,9 +95,25 @@ def _run_one(task):
         ctrl = _with_arm_tuning(ctrl, base.controller)
     ident = _identifier_changes(ctrl)
     sim = ctrl.pop('_sim', None)
-    sc = base.with_changes(seed=seed, reference=ref, duration=duration, controller=ctrl,
-                           identifier=ident, sim=sim,
-                           name=f'{condition}/{reference}/{controller}/{seed}')
+    return base.with_changes(seed=seed, reference=ref, duration=duration, controller=ctrl,
+                             identifier=ident, sim=sim,
+                             name=f'{condition}/{reference}/{controller}/{seed}')
+
+
+def _record(task, metrics, error, wall):
+    """The sweep.json record of one run."""
+    condition, reference, controller, seed, _ = task
+    metrics = {k: (float(v) if isinstance(v, (float, np.floating)) else v)
+               for k, v in metrics.items()}
+    return {'condition': condition, 'reference': reference, 'controller': controller,
+            'seed': seed, 'wall_s': wall, 'error': error, 'metrics': metrics}
+
+
+def _run_one(task):
+    """Worker: one run -> its record (task, metrics)."""
+    from .closed_loop import run
+
+    sc = _scenario(task)
     t0 = time.perf_counter()
     try:
         metrics = run(sc).metrics
@@ -100,11 +121,69 @@ def _run_one(task):
     except Exception as exc:     # a run that raises is a failed run, reported, not hidden
         metrics = {'diverged': True}
         error = f'{type(exc).__name__}: {exc}'
-    metrics = {k: (float(v) if isinstance(v, (float, np.floating)) else v)
-               for k, v in metrics.items()}
-    return {'condition': condition, 'reference': reference, 'controller': controller,
-            'seed': seed, 'wall_s': time.perf_counter() - t0, 'error': error,
-            'metrics': metrics}
+    return _record(task, metrics, error, time.perf_counter() - t0)
+
+
+def _run_batch(job):
+    """Worker: ``(tasks, dynamics)`` of one batch -> their records, in order
+    (:func:`sernn_experiment.batched_loop.run_batch`; ``wall_s`` is the batch's
+    wall time over its runs)."""
+    from .batched_loop import run_batch
+
+    tasks, dynamics = job
+    t0 = time.perf_counter()
+    try:
+        results = run_batch([_scenario(t) for t in tasks], dynamics=dynamics)
+        metrics, errors = [r.metrics for r in results], [''] * len(tasks)
+    except Exception as exc:     # the whole batch failed: each run reported failed
+        metrics = [{'diverged': True}] * len(tasks)
+        errors = [f'{type(exc).__name__}: {exc}'] * len(tasks)
+    wall = (time.perf_counter() - t0) / len(tasks)
+    return [_record(t, m, e, wall) for t, m, e in zip(tasks, metrics, errors)]
+
+
+def batch_jobs(tasks, dynamics, size):
+    """Group the tasks into batches of equal shape (one condition, controller and
+    duration; references and seeds vary), at most ``size`` runs each.
+
+    Returns ``(jobs, single, reasons)``: the batches ``(tasks, dynamics)``, the tasks
+    :func:`~sernn_experiment.batched_loop.run_batch` refuses (run one by one) and
+    per refused group the reason (its ``ValueError``).
+    """
+    from .batched_loop import check_batch
+
+    groups = {}
+    for task in tasks:
+        condition, _, controller, _, duration = task
+        groups.setdefault((condition, controller, duration), []).append(task)
+    jobs, single, reasons = [], [], {}
+    for key, group in groups.items():
+        try:
+            check_batch([_scenario(group[0])], dynamics)
+        except ValueError as error:
+            single += group
+            reasons[key] = str(error)
+            continue
+        for i in range(0, len(group), size):
+            jobs.append((group[i:i + size], dynamics))
+    return jobs, single, reasons
+
+
+def _map_runs(tasks, args):
+    """Every task's record, in task order: one by one, or (``--batched``) in batches."""
+    if not args.batched:
+        return sweep_engine.map_tasks(_run_one, tasks, args, say=_say)
+    jobs, single, reasons = batch_jobs(tasks, args.batched, args.batch_size)
+    for (condition, controller, _), reason in reasons.items():
+        _say(f'[sweep] {condition}/{controller}: run one by one ({reason})')
+    _say(f'[sweep] {sum(len(j[0]) for j in jobs)} runs in {len(jobs)} batches '
+         f'({args.batched} arms), {len(single)} one by one')
+    records = [r for batch in sweep_engine.map_tasks(_run_batch, jobs, args, say=_say,
+                                                     what='batches') for r in batch]
+    records += sweep_engine.map_tasks(_run_one, single, args, say=_say) if single else []
+    order = {task[:4]: i for i, task in enumerate(tasks)}
+    return sorted(records, key=lambda r: order[(r['condition'], r['reference'],
+                                                r['controller'], r['seed'])])
 
 
 def _payload_one(task):
@@ -353,6 +432,15 @@ def main(argv=None):
                         help=f'of {list(CONDITIONS)}, or arm scenario files (e.g. arm_ur5)')
     parser.add_argument('--references', nargs='*', default=list(REFERENCES),
                         help=f'subset of {list(REFERENCES)}')
+    parser.add_argument('--batched', nargs='?', const='closed_form', default=None,
+                        choices=('closed_form', 'pinocchio'),
+                        help='run equal-shape runs (one condition and controller) together '
+                             '(sernn_experiment.batched_loop): closed_form arms (default; '
+                             'equal to the serial sweep within rounding, amplified by the '
+                             'thesis law) or pinocchio (bit-identical); what run_batch refuses '
+                             'runs one by one')
+    parser.add_argument('--batch-size', type=positive_int, default=250,
+                        help='most runs per batch (default 250)')
     parser.add_argument('--out', default='results/sweep', help='output folder')
     parser.add_argument('--from-json', nargs='*', default=None, metavar='SWEEP_JSON',
                         help='no runs: merge these sweep.json files and write the tables')
@@ -426,7 +514,7 @@ def main(argv=None):
           f'{sweep_engine.describe(args)}',
           file=sys.stderr, flush=True)
     t0 = time.time()
-    records = sweep_engine.map_tasks(_run_one, tasks, args, say=_say)
+    records = _map_runs(tasks, args)
     records.sort(key=lambda r: (r['condition'], r['controller'], r['reference'], r['seed']))
     rows = summarise(records)
     cmd = 'python -m sernn_experiment.sweep ' + ' '.join(argv if argv is not None
