@@ -210,3 +210,20 @@ def test_unsupported_options_are_refused_by_name():
     assert 'duration differs between runs' in refused([pd, pd.with_changes(duration=0.1)])
     assert 'controller.mode differs between runs' in refused([pd, base])
     assert "dynamics='jax' is not supported" in refused([pd], dynamics='jax')
+
+
+def test_runs_whose_arm_blows_up_stop_alone_and_exactly():
+    # wild initial weights, no torque limit worth the name: every run's arm blows up,
+    # each at its own sample; the single loop stops that run there, the batch too
+    blow = scenarios('thesis_7_4_2', dict(THESIS, R=1e-12), [1, 2], duration=0.3,
+                     sim={'effort_limit': [1e5, 1e5, 1e5]},
+                     identifier={'initial_weights_scale': 2.0})
+    calm = scenarios('thesis_7_4_2', THESIS, [3], duration=0.3)
+    runs = blow + calm
+    singles = [run(sc) for sc in runs]
+    lengths = [int(np.isfinite(s.log['u']).all(axis=1).sum()) for s in singles]
+    assert lengths[0] != lengths[1] and max(lengths[:2]) < 30 and lengths[2] == 30
+    assert_bit_identical(run_batch(runs, dynamics='pinocchio'), singles)
+    fast = run_batch(runs)
+    assert [int(np.isfinite(b.log['u']).all(axis=1).sum()) for b in fast] == lengths
+    assert [b.metrics['diverged'] for b in fast] == [s.metrics['diverged'] for s in singles]
