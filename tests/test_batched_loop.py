@@ -227,3 +227,27 @@ def test_runs_whose_arm_blows_up_stop_alone_and_exactly():
     fast = run_batch(runs)
     assert [int(np.isfinite(b.log['u']).all(axis=1).sum()) for b in fast] == lengths
     assert [b.metrics['diverged'] for b in fast] == [s.metrics['diverged'] for s in singles]
+
+
+def test_compiled_arms_kernel_equals_numpy_arms():
+    pytest.importorskip('numba')
+    for integrator in ('rk4', 'euler'):
+        configs = [SimulatorConfig.from_dict({
+            'noise_seed': s, 'velocity_noise_variance': 0.01, 'payload_mass': 2.3,
+            'payload_pickup_time': 0.1, 'coulomb_friction': [1.0, 2.0, 0.5],
+            'viscous_friction': [0.5], 'integrator': integrator, 'duration': 1.0})
+            for s in (1, 2)]
+        numpy_arms, compiled = BatchedArms(configs), BatchedArms(configs, kernel='numba')
+        rng = np.random.default_rng(5)
+        for _ in range(60):
+            u = rng.uniform(-50, 50, (2, 3)) + np.array([0.0, 40.0, 10.0])
+            numpy_arms.step(u)
+            compiled.step(u)
+            assert np.abs(compiled.q - numpy_arms.q).max() <= \
+                1e-13 * np.abs(numpy_arms.q).max()
+    runs = scenarios('thesis_7_4_2', DEFAULT, [1, 2], duration=0.6)
+    for a, b in zip(run_batch(runs), run_batch(runs, arms_kernel='numba')):
+        for key in ('q', 'u'):
+            assert np.abs(a.log[key] - b.log[key]).max() <= 1e-9 * np.abs(a.log[key]).max()
+    with pytest.raises(ValueError, match="kernel='fortran' is not supported"):
+        BatchedArms(configs, kernel='fortran')

@@ -166,6 +166,9 @@ class BatchedArms:
     configs : sequence of SimulatorConfig
         One per run; noise seed, payload, disturbance, friction, limits,
         initial state and noise variance may differ.
+    kernel : {'numpy', 'numba'}
+        The integration: numpy on the run axis (default) or compiled loops
+        over the runs (:mod:`puma_sim.batched_kernel`; needs numba).
 
     Attributes
     ----------
@@ -175,7 +178,19 @@ class BatchedArms:
     saturation_count : numpy.ndarray, shape (S,)
     """
 
-    def __init__(self, configs):
+    def __init__(self, configs, kernel='numpy'):
+        if kernel not in ('numpy', 'numba'):
+            raise ValueError(f"batched simulator: kernel={kernel!r} is not supported; "
+                             "supported: 'numpy', 'numba'")
+        if kernel == 'numba':
+            from . import batched_kernel
+            if not batched_kernel.available():
+                raise ValueError("batched simulator: kernel='numba' needs the numba package "
+                                 "(pip install -r requirements/kernel.txt); kernel='numpy' "
+                                 'needs nothing more')
+            self._kernel = batched_kernel
+        else:
+            self._kernel = None
         configs = list(configs)
         first = configs[0]
         for c in configs:
@@ -248,6 +263,8 @@ class BatchedArms:
         if self._payload is None or not np.array_equal(payload, self._payload):
             self._payload = payload
             self._constants = grouped_constants(payload)
+            if self._kernel is not None:
+                self._table = self._kernel.constants_table(self._constants)
 
     def _draw_measurement(self):
         # eq. 2.47: qd_m(k) = qd(k) + N(k); N of sample k is row k of each run's stream
@@ -270,15 +287,19 @@ class BatchedArms:
         self.saturation_count += (applied != tau).any(axis=0)
         tau_total = applied + self.disturbance()
         b, F, c = self.viscous, self.coulomb, self._constants
-
-        def accel(q, qd):
-            return forward_dynamics(q, qd, tau_total - b * qd - F * np.sign(qd), c)
-
         dt = self.Ts / self.substeps
-        q, qd = self._q, self._qd
-        for _ in range(self.substeps):
-            q, qd = self._step(accel, q, qd, dt)
-        self._q, self._qd = q, qd
+        if self._kernel is not None:
+            self._q, self._qd = self._kernel.integrate(
+                self._q, self._qd, tau_total, b, F, self._table, dt, self.substeps,
+                self._step is _rk4, APPENDIX_A.gravity)
+        else:
+            def accel(q, qd):
+                return forward_dynamics(q, qd, tau_total - b * qd - F * np.sign(qd), c)
+
+            q, qd = self._q, self._qd
+            for _ in range(self.substeps):
+                q, qd = self._step(accel, q, qd, dt)
+            self._q, self._qd = q, qd
         self._applied = applied
         self.k += 1
         self._update_events()

@@ -12,7 +12,8 @@ machine falls on both alike:
 * **batched**: :func:`sernn_experiment.batched_loop.run_batch` of S seeds of
   the same scenario (closed-form arms): S x samples / wall seconds of the
   whole call (set-up, loop, logs and metrics: ``end to end``) and of its
-  loop alone (``loop``).
+  loop alone (``loop``); again with the arms compiled
+  (``arms_kernel='numba'``, if numba is installed).
 
 Printed: a table with the ratio batched / single of each size, the goals of
 issue 15 (10,000 samples/s for one run; 1,000,000 samples/s over 1,000
@@ -46,27 +47,34 @@ def single_rate(scenario):
     return len(result.log['t']) / (time.perf_counter() - t0)
 
 
-def batch_rates(scenario, size):
+def batch_rates(scenario, size, arms_kernel='numpy'):
     """(end-to-end, loop-only) samples per wall second of a batch of ``size`` seeds."""
     from sernn_experiment.batched_loop import run_batch
     runs = [scenario.with_changes(seed=s) for s in range(size)]
     timings = {}
     t0 = time.perf_counter()
-    results = run_batch(runs, timings=timings)
+    results = run_batch(runs, timings=timings, arms_kernel=arms_kernel)
     wall = time.perf_counter() - t0
     samples = sum(len(r.log['t']) for r in results)
     return samples / wall, samples / timings['loop']
 
 
 def measure(duration, sizes, controller, repeats):
-    """Rows ``{size, single, batched, loop}`` (samples/s; single: median of ``repeats``)."""
+    """Rows ``{size, single, batched, loop, batched_numba, loop_numba}`` (samples/s;
+    single: median of ``repeats``; ``*_numba``: compiled arms, None without numba)."""
+    from puma_sim import batched_kernel
     scenario = base_scenario(duration, controller)
     single_rate(scenario)                         # imports and caches warm, not timed
+    compiled = batched_kernel.available()
+    if compiled:
+        batch_rates(scenario, 1, 'numba')         # compiled (or loaded) once, not timed
     rows = []
     for size in sizes:
         single = float(np.median([single_rate(scenario) for _ in range(repeats)]))
         batched, loop = batch_rates(scenario, size)
-        rows.append({'size': size, 'single': single, 'batched': batched, 'loop': loop})
+        fast, fast_loop = batch_rates(scenario, size, 'numba') if compiled else (None, None)
+        rows.append({'size': size, 'single': single, 'batched': batched, 'loop': loop,
+                     'batched_numba': fast, 'loop_numba': fast_loop})
         print(f'[batch] S={size}: single {single:.0f}, batched {batched:.0f} '
               f'(loop {loop:.0f}) samples/s', flush=True)
     return rows
@@ -74,13 +82,20 @@ def measure(duration, sizes, controller, repeats):
 
 def table(rows, duration, controller):
     """The printed table: one row per batch size, the ratio to the single run beside it."""
+    def rate(value):
+        return f'{value:.0f}' if value is not None else '-'
+
     lines = [f'{SCENARIO}, controller {controller}, {duration:g} s per run '
-             f'({int(round(duration / 0.01))} samples); samples/s',
-             f'{"runs S":>7s} {"batched (end to end)":>21s} {"batched (loop)":>15s} '
-             f'{"single run":>11s} {"ratio":>7s}']
+             f'({int(round(duration / 0.01))} samples); samples/s; ratio = batched end to '
+             'end / single; numba: the arms compiled (puma_sim.batched_kernel)',
+             f'{"runs S":>7s} {"end to end":>11s} {"loop":>9s} {"numba e2e":>10s} '
+             f'{"numba loop":>10s} {"single run":>11s} {"ratio":>6s} {"numba":>6s}']
     for r in rows:
-        lines.append(f'{r["size"]:7d} {r["batched"]:21.0f} {r["loop"]:15.0f} '
-                     f'{r["single"]:11.0f} {r["batched"] / r["single"]:7.1f}')
+        fast = r.get('batched_numba')
+        fast_ratio = f'{fast / r["single"]:.1f}' if fast else '-'
+        lines.append(f'{r["size"]:7d} {r["batched"]:11.0f} {r["loop"]:9.0f} '
+                     f'{rate(fast):>10s} {rate(r.get("loop_numba")):>10s} '
+                     f'{r["single"]:11.0f} {r["batched"] / r["single"]:6.1f} {fast_ratio:>6s}')
     return '\n'.join(lines)
 
 
@@ -91,10 +106,13 @@ def goals(rows):
              f'({"reached" if single >= GOAL_SINGLE else "not reached"})']
     big = [r for r in rows if r['size'] >= GOAL_BATCH_RUNS]
     if big:
-        rate = big[-1]['batched']
+        r = big[-1]
+        best = max(v for v in (r['batched'], r.get('batched_numba')) if v is not None)
+        fast = '' if r.get('batched_numba') is None else \
+            f'; numba arms {r["batched_numba"]:.0f} end to end, {r["loop_numba"]:.0f} loop'
         lines.append(f'goal batched >= {GOAL_BATCH} samples/s over {GOAL_BATCH_RUNS} runs: '
-                     f'{rate:.0f} end to end, {big[-1]["loop"]:.0f} loop only '
-                     f'({"reached" if rate >= GOAL_BATCH else "not reached"})')
+                     f'{r["batched"]:.0f} end to end, {r["loop"]:.0f} loop only{fast} '
+                     f'({"reached" if best >= GOAL_BATCH else "not reached"})')
     return lines
 
 

@@ -194,7 +194,7 @@ class _SingleArms:
                 sim.step(u_s)
 
 
-def run_batch(scenarios, dynamics='closed_form', timings=None):
+def run_batch(scenarios, dynamics='closed_form', timings=None, arms_kernel='numpy'):
     """Run S scenarios of equal shape at once (see the module docstring for what is supported).
 
     Parameters
@@ -205,6 +205,10 @@ def run_batch(scenarios, dynamics='closed_form', timings=None):
         The arms' core: vectorised closed form (fast; equal to the single runs
         within rounding, amplified by the closed loop) or the single
         simulators themselves (bit-identical, slow).
+    arms_kernel : {'numpy', 'numba'}
+        With ``closed_form``: the arms' integration on the run axis in numpy
+        (default) or in compiled loops (:mod:`puma_sim.batched_kernel`, needs
+        numba; the same formulas, equal to the numpy arms to rounding).
     timings : dict, optional
         Filled with the wall seconds of ``setup`` (validation, cores, reference
         tables), ``loop`` (the K samples) and ``results`` (logs, metrics).
@@ -232,7 +236,8 @@ def run_batch(scenarios, dynamics='closed_form', timings=None):
     S, Ts, P = len(scenarios), sim_cfgs[0].sample_time, sim_cfgs[0].n
     K = int(round(first.duration / Ts))
     ident = first.identifier
-    arms = BatchedArms(sim_cfgs) if dynamics == 'closed_form' else _SingleArms(singles)
+    arms = BatchedArms(sim_cfgs, kernel=arms_kernel) if dynamics == 'closed_form' \
+        else _SingleArms(singles)
     identifier = BatchedSERNN(nets, ident['weight_limit'], ident['covariance_trace_limit'])
     tables = {}                                # one table per reference object (shared)
     for reference in references:
