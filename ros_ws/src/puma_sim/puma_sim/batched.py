@@ -20,8 +20,10 @@ place of Pinocchio's ABA:
 The noise and the events are therefore those of the single simulator; the
 dynamics differ from Pinocchio's by rounding only (``D``, ``C``, ``G`` of the
 closed form and a 3x3 solve instead of ABA: relative 1e-15 per evaluation,
-tests/test_batched_loop.py).  Only the ``puma3`` arm without the actuator
-model: :func:`check_supported` refuses anything else by name.
+tests/test_batched_loop.py).  ``kernel='numba'`` runs step 3 in compiled
+loops over the runs (:mod:`puma_sim.batched_kernel`).  Only the ``puma3``
+arm without the actuator model: :func:`check_supported` refuses anything
+else by name.
 """
 
 import numpy as np
