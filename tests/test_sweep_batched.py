@@ -1,8 +1,8 @@
 """``sernn-experiment sweep --batched``: the serial sweep's records, from batched runs.
 
-With the single simulators as the arms (``--batched pinocchio``) every
-record's metrics equal the serial sweep's exactly; with the closed-form arms
-(``--batched``) they agree to rounding for PD (1e-9) and the default LOQ
+With the single simulators as the arms (``--batched``, i.e. ``pinocchio``)
+every record's metrics equal the serial sweep's exactly; with the closed-form
+arms (``--batched closed_form``) they agree to rounding for PD (1e-9) and the default LOQ
 controller (1e-6), and within 1e-2 for the thesis law, whose dead-beat
 action on the learning identifier amplifies rounding (docs/performance.md,
 "Batched runs"); computed torque, which run_batch refuses, runs one by one
@@ -46,13 +46,13 @@ def differences(serial, batched):
 
 def test_batched_sweep_equals_serial_sweep(tmp_path, capsys):
     serial = records(tmp_path, 'serial', [])
-    exact = records(tmp_path, 'pinocchio', ['--batched', 'pinocchio'])
+    exact = records(tmp_path, 'pinocchio', ['--batched'])
     assert set(differences(serial, exact).values()) == {0.0}
     err = capsys.readouterr().err
     assert "7.4.2/computed_torque: run one by one (batched controller: " \
         "controller.mode='computed_torque' is not supported" in err
     assert '6 runs in 3 batches (pinocchio arms), 2 one by one' in err
-    fast = differences(serial, records(tmp_path, 'closed_form', ['--batched']))
+    fast = differences(serial, records(tmp_path, 'closed_form', ['--batched', 'closed_form']))
     for controller, tolerance in TOLERANCE.items():
         assert fast[controller] <= tolerance, (controller, fast[controller])
     assert fast['loq_default'] > 0.0         # another arm core: not the same numbers

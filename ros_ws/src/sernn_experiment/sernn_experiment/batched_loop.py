@@ -28,8 +28,10 @@ Equality with the single runs (tests/test_batched_loop.py):
   at rounding level (below 1e-9 of the signal over 1.2 s, metrics to 1e-9);
   the thesis law (dead-beat on an untrained identifier from the first
   sample) amplifies it about x10 every 2 samples early on, to 1e-6 .. 3e-5
-  of the signal at 0.5 s and metrics within about 1e-3 (relative) at 1 s:
-  the difference two single runs with a 1e-15 perturbation show as well.
+  of the signal at 0.5 s and metrics within about 1e-3 (relative) at 1 s,
+  and a thesis-law run that diverges follows another chaotic path: the
+  difference two single runs with a 1e-15 perturbation show as well.  For
+  the single runs' numbers exactly, use ``dynamics='pinocchio'``.
 
 ``arms_kernel='numba'`` integrates the closed-form arms in compiled loops
 over the runs (:mod:`puma_sim.batched_kernel`, optional numba; the same

@@ -3,7 +3,7 @@
     python -m sernn_experiment.sweep [--quick] [--seeds 50] [--workers N | --serial |
                                      --scheduler ADDRESS] [--out results/sweep]
                                      [--ablation] [--duration 20]
-                                     [--batched [closed_form|pinocchio]] [--batch-size 250]
+                                     [--batched [pinocchio|closed_form]] [--batch-size 250]
 
 * conditions: ``7.4.1`` and ``7.4.2`` (simulator and identifier sections of
   ``thesis_7_4_1.yaml`` / ``thesis_7_4_2.yaml``), or any scenario file (name
@@ -28,9 +28,10 @@ a Dask scheduler (``--scheduler ADDRESS``) or serially in this process
 (``--serial``): :mod:`sernn_experiment.sweep_engine`.  ``--batched`` runs
 the runs of one condition and controller together
 (:func:`sernn_experiment.batched_loop.run_batch`, at most ``--batch-size``
-a batch, each batch one task of the engine); a group ``run_batch`` refuses
-(e.g. computed torque, an arm other than puma3 with the closed-form arms)
-runs one by one, said on stderr.
+a batch, each batch one task of the engine; the single simulators as the
+arms unless ``--batched closed_form``); a group ``run_batch`` refuses (e.g.
+computed torque, an arm other than puma3 with the closed-form arms) runs
+one by one, said on stderr.
 """
 
 import json
@@ -432,13 +433,14 @@ def main(argv=None):
                         help=f'of {list(CONDITIONS)}, or arm scenario files (e.g. arm_ur5)')
     parser.add_argument('--references', nargs='*', default=list(REFERENCES),
                         help=f'subset of {list(REFERENCES)}')
-    parser.add_argument('--batched', nargs='?', const='closed_form', default=None,
-                        choices=('closed_form', 'pinocchio'),
+    parser.add_argument('--batched', nargs='?', const='pinocchio', default=None,
+                        choices=('pinocchio', 'closed_form'),
                         help='run equal-shape runs (one condition and controller) together '
-                             '(sernn_experiment.batched_loop): closed_form arms (default; '
-                             'equal to the serial sweep within rounding, amplified by the '
-                             'thesis law) or pinocchio (bit-identical); what run_batch refuses '
-                             'runs one by one')
+                             '(sernn_experiment.batched_loop): with the single simulators as '
+                             'the arms (pinocchio, the default: the serial sweep\'s numbers '
+                             'exactly) or the closed-form arms (closed_form: faster for large '
+                             'batches, equal within rounding that the thesis law amplifies); '
+                             'what run_batch refuses runs one by one')
     parser.add_argument('--batch-size', type=positive_int, default=250,
                         help='most runs per batch (default 250)')
     parser.add_argument('--out', default='results/sweep', help='output folder')
