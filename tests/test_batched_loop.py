@@ -18,6 +18,11 @@
 * Options outside the supported subset are refused by name.
 """
 
+import json
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -251,3 +256,28 @@ def test_compiled_arms_kernel_equals_numpy_arms():
             assert np.abs(a.log[key] - b.log[key]).max() <= 1e-9 * np.abs(a.log[key]).max()
     with pytest.raises(ValueError, match="kernel='fortran' is not supported"):
         BatchedArms(configs, kernel='fortran')
+
+
+def test_batched_cores_run_without_ros():
+    # a clean environment (only the package sources on PYTHONPATH, SERNN_ROS_ROOT for the
+    # config folder): the batch runs, equals this process's, and never imports rclpy
+    root = Path(__file__).resolve().parents[1]
+    packages = ('sernn_node_common', 'sernn_ident', 'loq_controller', 'puma_sim',
+                'sernn_experiment')
+    env = {'PYTHONPATH': ':'.join(str(root / 'ros_ws' / 'src' / p) for p in packages),
+           'SERNN_ROS_ROOT': str(root)}
+    script = ('import json, sys\n'
+              'from sernn_experiment.batched_loop import run_batch\n'
+              'from sernn_experiment.scenario import load_scenario\n'
+              "base = load_scenario('thesis_7_4_2').with_changes(duration=0.1)\n"
+              'r = run_batch([base.with_changes(seed=s) for s in (1, 2)])\n'
+              "print(json.dumps({'u': [x.log['u'].tolist() for x in r], "
+              "'rclpy': 'rclpy' in sys.modules}))\n")
+    result = subprocess.run([sys.executable, '-c', script], env=env, cwd='/',
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    clean = json.loads(result.stdout)
+    assert not clean['rclpy']
+    base = load_scenario('thesis_7_4_2').with_changes(duration=0.1)
+    here = run_batch([base.with_changes(seed=s) for s in (1, 2)])
+    assert clean['u'] == [x.log['u'].tolist() for x in here]
