@@ -83,6 +83,19 @@ def test_default_controller_bit_identical_through_every_phase():
     assert_bit_identical(run_batch(runs, dynamics='pinocchio'), singles)
 
 
+@pytest.mark.parametrize('preset', ['default', 'thesis'])
+def test_smooth_law_options_bit_identical(preset):
+    # weight filter, velocity blend, velocity approach, increment weight, relative R
+    options = {'preset': preset, 'weight_filter_time': 0.03, 'velocity_blend': 0.7,
+               'velocity_approach': [0.6, 0.8, 1.0], 'increment_weight': [2.0, 0.5, 0.0],
+               'effort_weight': 'relative', 'R': 0.05}
+    runs = scenarios('thesis_7_4_2', options, [1, 2], duration=0.8)
+    singles = [run(sc) for sc in runs]
+    plain = run(scenarios('thesis_7_4_2', {'preset': preset}, [1], duration=0.8)[0])
+    assert not np.array_equal(plain.log['u'], singles[0].log['u'])    # the options act
+    assert_bit_identical(run_batch(runs, dynamics='pinocchio'), singles)
+
+
 def test_mrls_and_guard_recoveries_bit_identical():
     # MRLS with the prior error and Q restarted at resets; a weight limit that the
     # learning weights exceed, so that the guard undoes updates run by run
@@ -200,11 +213,11 @@ def refused(runs, **kwargs):
 
 def test_unsupported_options_are_refused_by_name():
     base = load_scenario('thesis_7_4_2').with_changes(duration=0.05)
-    message = refused([base.with_changes(controller={'weight_filter_time': 0.05})])
-    assert "controller.weight_filter_time=0.05 is not supported with mode 'loq'" in message
-    assert 'supported: 0.0' in message
-    message = refused([base.with_changes(controller={'velocity_approach': [0.5, 1.0, 1.0]})])
-    assert 'controller.velocity_approach=[0.5, 1.0, 1.0] is not supported' in message
+    message = refused([base.with_changes(controller={'delay_compensation': 'predict'})])
+    assert "controller.delay_compensation='predict' is not supported with mode 'loq'" in message
+    assert "supported: 'none', 'auto'" in message
+    message = refused([base.with_changes(controller={'dither_velocity': [0.1, 0.0, 0.0]})])
+    assert 'controller.dither_velocity=[0.1, 0.0, 0.0] is not supported' in message
     pd = base.with_changes(controller=PD)
     assert "controller.mode='computed_torque' is not supported" in refused(
         [base.with_changes(controller={'mode': 'computed_torque'})])

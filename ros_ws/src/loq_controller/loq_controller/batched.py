@@ -20,17 +20,18 @@ array with a leading run axis S, the same operations in the same order:
   the start-up phase and supervisor with the blended hand-over
   ``u = (1 - alpha) u_safe + alpha U*`` (:class:`.batched_supervisor.BatchedSupervisor`),
   the Gaussian dither (each run's own generator, ``dither_seed``), the
-  torque-rate limit; without start-up and supervisor (``thesis``) a
-  non-finite U* gives 0;
+  torque-rate limit, and the options beyond them: weight filter, velocity
+  blend, the smooth law's velocity approach and increment weight
+  (:mod:`~.smooth_law`), the relative effort weight; without start-up and
+  supervisor (``thesis``) a non-finite U* gives 0;
 * the non-finite guard and, with ``clip_torque``, the clip to ``torque_limit``.
 
 The reference is read from tables (:func:`reference_table`) filled by the
 single controller's own :class:`~.references.Reference`, so the numbers are
 the single controller's bit for bit (tests/test_batched_loop.py).
-:func:`check_supported` refuses every other option by name (weight filter,
-velocity blend, velocity approach, increment weight, identified dither,
-relative effort weight, identified safe law, probed start-up, measured
-position, delay compensation, computed torque).
+:func:`check_supported` refuses every other option by name (identified
+dither, identified safe law, probed start-up, measured position, delay
+compensation, computed torque).
 """
 
 import numpy as np
@@ -48,12 +49,10 @@ PER_RUN = ('q0', 'torque_limit', 'Q', 'R', 'rho', 'pd_kp', 'pd_kd', 'pd_ki', 'di
 REQUIRED = {
     'pd': {'position_source': ('integrated',), 'delay_compensation': ('none', 'auto')},
     'loq': {'position_source': ('integrated',), 'delay_compensation': ('none', 'auto'),
-            'weight_filter_time': (0.0,), 'velocity_blend': (1.0,),
-            'effort_weight': ('absolute',), 'safe_law': ('fixed',), 'startup_law': ('fixed',)},
+            'safe_law': ('fixed',), 'startup_law': ('fixed',)},
 }
-#: per-joint options that must be all zero (loq) / all one (loq).
-ZERO_LISTS = ('dither_velocity', 'increment_weight')
-ONE_LISTS = ('velocity_approach',)
+#: per-joint options that must be all zero (loq).
+ZERO_LISTS = ('dither_velocity',)
 
 
 def check_supported(config):
@@ -69,12 +68,11 @@ def check_supported(config):
                              f'supported with mode {config.mode!r}; supported: '
                              f'{", ".join(map(repr, allowed))}')
     if config.mode == 'loq':
-        for keys, want in ((ZERO_LISTS, 0.0), (ONE_LISTS, 1.0)):
-            for key in keys:
-                value = getattr(config, key)
-                if any(v != want for v in value):
-                    raise ValueError(f'batched controller: controller.{key}={value!r} is not '
-                                     f"supported with mode 'loq'; supported: all {want}")
+        for key in ZERO_LISTS:
+            value = getattr(config, key)
+            if any(v != 0.0 for v in value):
+                raise ValueError(f'batched controller: controller.{key}={value!r} is not '
+                                 "supported with mode 'loq'; supported: all 0.0")
 
 
 def reference_table(reference, K, Ts):
@@ -128,6 +126,7 @@ class BatchedController:
         self.integral_limit = float(cfg.pd_integral_limit)
         self.Q = np.array([np.diag(c.Q) for c in configs])
         self.R = np.array([np.diag(c.R) for c in configs])
+        self.R_diagonal = stack('R')
         self.rho = np.array([np.diag(np.asarray(c.rho)) for c in configs])
         # the reference of every run: its table's rows, gathered per sample
         unique = {id(t): t for t in tables}
@@ -143,6 +142,7 @@ class BatchedController:
         self._dither_block = None
         self._dithers = 0
         self._u_prev = np.zeros((self.S, self.n))
+        self._weights_filtered = None
         self.k = 0
         self.position = None
         self.integral = np.zeros((self.S, self.n))
@@ -238,21 +238,34 @@ class BatchedController:
 
     def _loq(self, ydot, snapshot, qd_d_next, Y_next, q_d_next):
         """``(U*(k), E_o(k))`` of eq. 7.4 (corrected) per run (``LoqController._loq``:
-        :func:`~.control_law.loq_target`, :func:`~.control_law.loq_control`)."""
+        :func:`~.control_law.loq_target`, :func:`~.control_law.loq_control`,
+        :mod:`~.smooth_law`)."""
         cfg, n, act = self.cfg, self.n, self.activation
-        A, B, C = snapshot['A'], snapshot['B'], snapshot['C']
+        A_raw, B_raw, C_raw = snapshot['A'], snapshot['B'], snapshot['C']
+        A, B, C = A_raw, B_raw, C_raw
         E_o = snapshot['E_o']
-        B_law = B
+        if cfg.weight_filter_time > 0.0:
+            lam = min(1.0, cfg.Ts / cfg.weight_filter_time)
+            if self._weights_filtered is None:
+                self._weights_filtered = [A.copy(), B.copy(), C.copy()]
+            else:
+                # W_f(k) = W_f(k-1) + lam (W(k) - W_f(k-1)),  lam = Ts / tau
+                for W_f, W in zip(self._weights_filtered, (A, B, C)):
+                    W_f += lam * (W - W_f)
+            A, B, C = (W.copy() for W in self._weights_filtered)
         if cfg.b_min_singular_ratio > 0.0:
             # B <- U diag(max(s, ratio s_max)) V^T   (projection away from singular)
             with np.errstate(all='ignore'):
                 U_, s, Vt = self._svd(B)
                 s = np.maximum(s, cfg.b_min_singular_ratio * s[:, :1])
-                B_law = (U_ * s[:, None, :]) @ Vt
+                B = (U_ * s[:, None, :]) @ Vt
+        if cfg.velocity_blend < 1.0:
+            # ydot_hat(k) = ydot(k) - (1 - K) E_o(k)
+            ydot = ydot - (1.0 - cfg.velocity_blend) * E_o
         E_m = E_o
         if self.observer is not None:
             # xhat(k) on the identifier's own one-step model replaces ydot(k), E_o(k)
-            ydot, E_m = self.observer.estimate(ydot, A, B, C, E_o)
+            ydot, E_m = self.observer.estimate(ydot, A_raw, B_raw, C_raw, E_o)
         if cfg.position_observation == 'ginv':
             # v_d(k+1) = ginv(ydot_d(k+1)); p = ginv(Y(k+1)), p_d = ginv(Y_d(k+1))   (7.1)
             stacked = act.ginv(np.concatenate((qd_d_next, Y_next, q_d_next), axis=1),
@@ -265,19 +278,47 @@ class BatchedController:
         def mv(M, x):
             return np.matmul(M, x[:, :, None])[:, :, 0]
 
-        # r = v_d(k+1) - A^T ydot(k) - C^T E_o(k) - rho (p(k+1) - p_d(k+1))
-        r = v_d_next - mv(np.swapaxes(A, 1, 2), ydot) - mv(np.swapaxes(C, 1, 2), E_m) \
-            - mv(self.rho, p_next - p_d_next)
+        def target(v_d, p, p_d):
+            # r = v_d(k+1) - A^T ydot(k) - C^T E_o(k) - rho (p(k+1) - p_d(k+1))
+            return v_d - mv(np.swapaxes(A, 1, 2), ydot) - mv(np.swapaxes(C, 1, 2), E_m) \
+                - mv(self.rho, p - p_d)
+
+        r = target(v_d_next, p_next, p_d_next)
+        beta = np.asarray(cfg.velocity_approach, dtype=float)
+        if (beta < 1.0).any():
+            # r_beta = beta r + (1 - beta) h;  h holds v(k) = ginv(ydot(k))
+            h = target(act.ginv(ydot, count=False), p_next, p_next)
+            r = beta * r + (1.0 - beta) * h
         with np.errstate(all='ignore'):
-            # H = R + B Q B^T ;  U* = H^-1 B Q r
-            BQ = B_law @ self.Q
-            H = self.R + BQ @ np.swapaxes(B_law, 1, 2)
-            rhs = mv(BQ, r)
+            BQ = B @ self.Q
+            BQBt = BQ @ np.swapaxes(B, 1, 2)
+            R = self.R
+            if cfg.effort_weight == 'relative':
+                # R_eff = diag(R_j (B Q B^T)_jj)
+                R = self._diagonal(self.R_diagonal * np.diagonal(BQBt, axis1=1, axis2=2))
+            if any(cfg.increment_weight):
+                # min J + ||U - U(k-1)||_S^2,  S = diag(s_j (B Q B^T)_jj)
+                S_inc = self._diagonal(np.asarray(cfg.increment_weight, dtype=float)
+                                       * np.diagonal(BQBt, axis1=1, axis2=2))
+                H = R + S_inc + BQBt
+                rhs = mv(BQ, r) + mv(S_inc, self._u_prev)
+            else:
+                # H = R + B Q B^T ;  U* = H^-1 B Q r
+                H = R + BQBt
+                rhs = mv(BQ, r)
             try:
                 u = np.linalg.solve(H, rhs[:, :, None])[:, :, 0]
             except np.linalg.LinAlgError:
                 u = np.array([self._solve_one(H[s], rhs[s]) for s in range(self.S)])
         return u, E_o
+
+    @staticmethod
+    def _diagonal(values):
+        """Stack of diagonal matrices (S, n, n) with ``values`` (S, n) on the diagonals."""
+        out = np.zeros(values.shape + values.shape[-1:])
+        i = np.arange(values.shape[-1])
+        out[:, i, i] = values
+        return out
 
     def _svd(self, B):
         """np.linalg.svd per run; a run whose B has no SVD (non-finite) gets NaN."""

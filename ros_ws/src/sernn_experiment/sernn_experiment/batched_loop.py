@@ -50,12 +50,12 @@ the option and its value, never run differently):
   one identifier configuration for the batch; ``y_des``, ``input_signal``;
 * controller ``mode: pd``, and ``mode: loq`` with the ``default`` and
   ``thesis`` presets and their switches (start-up, supervisor, clip, B
-  floor, observer, dither, torque-rate limit, reference prediction,
-  position observation); not: ``computed_torque``, ``weight_filter_time``,
-  ``velocity_blend``, ``velocity_approach``, ``increment_weight``,
-  ``dither_velocity``, ``effort_weight: relative``, ``safe_law:
-  identified``, ``startup_law: probed``, ``position_source: measured``,
-  ``delay_compensation: predict``; lockstep order (``command_delay`` 0).
+  floor, observer, dither, torque-rate limit, weight filter, velocity
+  blend, velocity approach, increment weight, effort weight, reference
+  prediction, position observation); not: ``computed_torque``,
+  ``dither_velocity``, ``safe_law: identified``, ``startup_law: probed``,
+  ``position_source: measured``, ``delay_compensation: predict``; lockstep
+  order (``command_delay`` 0).
 
 Usage::
 
