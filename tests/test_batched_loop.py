@@ -96,6 +96,16 @@ def test_smooth_law_options_bit_identical(preset):
     assert_bit_identical(run_batch(runs, dynamics='pinocchio'), singles)
 
 
+@pytest.mark.parametrize('controller', [DEFAULT, PD], ids=['loq_default', 'pd'])
+def test_encoders_bit_identical(controller):
+    # position_source measured: Y(k) is the sim's noisy encoder reading (own noise stream)
+    runs = scenarios('thesis_7_4_2_encoders', controller, [1, 2], duration=0.8)
+    singles = [run(sc) for sc in runs]
+    assert_bit_identical(run_batch(runs, dynamics='pinocchio'), singles)
+    fast = run_batch(runs)
+    assert relative_difference(fast, singles, 'Y').max() < 1e-12
+
+
 def test_mrls_and_guard_recoveries_bit_identical():
     # MRLS with the prior error and Q restarted at resets; a weight limit that the
     # learning weights exceed, so that the guard undoes updates run by run

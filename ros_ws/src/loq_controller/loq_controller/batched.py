@@ -30,8 +30,8 @@ The reference is read from tables (:func:`reference_table`) filled by the
 single controller's own :class:`~.references.Reference`, so the numbers are
 the single controller's bit for bit (tests/test_batched_loop.py).
 :func:`check_supported` refuses every other option by name (identified
-dither, identified safe law, probed start-up, measured position, delay
-compensation, computed torque).
+dither, identified safe law, probed start-up, delay compensation, computed
+torque).
 """
 
 import numpy as np
@@ -47,8 +47,8 @@ PER_RUN = ('q0', 'torque_limit', 'Q', 'R', 'rho', 'pd_kp', 'pd_kd', 'pd_ki', 'di
 
 #: mode -> {option: allowed values}: what the batched controller implements.
 REQUIRED = {
-    'pd': {'position_source': ('integrated',), 'delay_compensation': ('none', 'auto')},
-    'loq': {'position_source': ('integrated',), 'delay_compensation': ('none', 'auto'),
+    'pd': {'delay_compensation': ('none', 'auto')},
+    'loq': {'delay_compensation': ('none', 'auto'),
             'safe_law': ('fixed',), 'startup_law': ('fixed',)},
 }
 #: per-joint options that must be all zero (loq).
@@ -156,11 +156,14 @@ class BatchedController:
         """``(q_d, qd_d, q_d_next, qd_d_next)`` of sample k, each (S, P)."""
         return tuple(table[self._ref_index, k] for table in self._tables)
 
-    def _positions(self, ydot):
-        """Y(k) (eq. 2.48) and Y(k+1) (eq. 7.5), as
-        :class:`~.position_estimate.PositionIntegrator`."""
+    def _positions(self, ydot, measured=None):
+        """Y(k) (eq. 2.48, or the encoders' ``measured`` position) and Y(k+1) (eq. 7.5),
+        as :class:`~.position_estimate.PositionIntegrator`."""
         Ts = self.Ts
-        if self._ydot is None:
+        if measured is not None:
+            self._Y_prev = self.position if self._ydot is not None else self.q0.copy()
+            self.position = np.array(measured, dtype=float)
+        elif self._ydot is None:
             # Y(0) = q0 (known rest position)
             self._Y_prev = self.q0.copy()
             self.position = self.q0.copy()
@@ -187,18 +190,25 @@ class BatchedController:
         # tau = Kp e + Kd (qd_d - ydot) + Ki I
         return self.kp * e + self.kd * (qd_d - ydot) + self.ki * self.integral
 
-    def compute(self, ydot, snapshot):
+    def compute(self, ydot, snapshot, position=None):
         """Torques U(k) (S, M) for sample k (called for k = 0, 1, ... in order).
 
         ``ydot`` (S, P) measured velocities; ``snapshot``: the identifier's
         :meth:`sernn_ident.batched.BatchedSERNN.snapshot` of sample k (``A``,
-        ``B``, ``C``, ``E_o``; unused by ``pd``).  :attr:`last` holds ``Y``,
+        ``B``, ``C``, ``E_o``; unused by ``pd``); ``position`` (S, P) the encoders'
+        measured positions (used with ``position_source: measured``).  :attr:`last` holds ``Y``,
         ``q_d``, ``qd_d``, ``alpha`` (S,) of the sample.
         """
         cfg, Ts, k = self.cfg, self.Ts, self.k
         self.k += 1
         ydot = np.asarray(ydot, dtype=float)
-        Y, Y_next = self._positions(ydot)
+        if cfg.position_source == 'measured':
+            if position is None:
+                raise ValueError('position_source=measured needs the measured position '
+                                 '(compute(..., position=...))')
+            Y, Y_next = self._positions(ydot, position)
+        else:
+            Y, Y_next = self._positions(ydot)
         q_d, qd_d, q_d_next, qd_d_next = self.reference(k)
         if cfg.reference_prediction == 'euler':
             # Y_d(k+1) = Y_d(k) + ydot_d(k) Ts   (thesis, under eq. 7.1)

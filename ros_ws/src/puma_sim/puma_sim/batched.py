@@ -223,14 +223,16 @@ class BatchedArms:
         self.k_release = np.array([sample_of(c.payload_release_time, self.Ts)
                                    for c in configs])
         self.noise_std = np.sqrt([c.velocity_noise_variance for c in configs])
+        self.position_noise_std = np.sqrt([c.position_noise_variance for c in configs])
         self._q = stack('initial_position')
         self._qd = stack('initial_velocity')
         self._applied = np.zeros((3, self.S))
         self.saturation_count = np.zeros(self.S, dtype=int)
         self.k = 0
-        self._rngs = [np.random.default_rng(np.random.SeedSequence(c.noise_seed).spawn(2)[0])
-                      for c in configs]
-        self._noise = None
+        streams = [np.random.SeedSequence(c.noise_seed).spawn(2) for c in configs]
+        self._rngs = [np.random.default_rng(v) for v, _ in streams]
+        self._rngs_position = [np.random.default_rng(p) for _, p in streams]
+        self._noise = self._noise_position = None
         self._payload = None
         self._constants = None
         self._update_events()
@@ -270,11 +272,17 @@ class BatchedArms:
 
     def _draw_measurement(self):
         # eq. 2.47: qd_m(k) = qd(k) + N(k); N of sample k is row k of each run's stream
+        # (the position stream, eq. 2.47's for the encoders, is drawn the same way)
         i = self.k % _BLOCK
         if i == 0:
             self._noise = np.stack([rng.standard_normal((_BLOCK, 3)) for rng in self._rngs])
+            self._noise_position = np.stack([rng.standard_normal((_BLOCK, 3))
+                                             for rng in self._rngs_position])
         #: noisy velocity measurement at sample k, shape (S, 3) [rad/s]
         self.measured_velocity = self._qd.T + self.noise_std[:, None] * self._noise[:, i]
+        #: noisy position measurement at sample k (the encoders), shape (S, 3) [rad]
+        self.measured_position = self._q.T + self.position_noise_std[:, None] \
+            * self._noise_position[:, i]
 
     def disturbance(self):
         """The disturbance torque of sample k, shape (3, S) [N m]."""

@@ -52,10 +52,10 @@ the option and its value, never run differently):
   ``thesis`` presets and their switches (start-up, supervisor, clip, B
   floor, observer, dither, torque-rate limit, weight filter, velocity
   blend, velocity approach, increment weight, effort weight, reference
-  prediction, position observation); not: ``computed_torque``,
-  ``dither_velocity``, ``safe_law: identified``, ``startup_law: probed``,
-  ``position_source: measured``, ``delay_compensation: predict``; lockstep
-  order (``command_delay`` 0).
+  prediction, position observation, the encoders' ``position_source:
+  measured``); not: ``computed_torque``, ``dither_velocity``, ``safe_law:
+  identified``, ``startup_law: probed``, ``delay_compensation: predict``;
+  lockstep order (``command_delay`` 0).
 
 Usage::
 
@@ -183,6 +183,10 @@ class _SingleArms:
         return np.array([s.commanded_effort for s in self.sims])
 
     @property
+    def measured_position(self):
+        return np.array([s.measured_position for s in self.sims])
+
+    @property
     def q(self):
         return np.array([s.q for s in self.sims])
 
@@ -252,6 +256,7 @@ def run_batch(scenarios, dynamics='closed_form', timings=None, arms_kernel='nump
     controller = BatchedController(ctrl_cfgs, [tables[id(r)] for r in references])
     use_y_des = ident['y_des'] == 'reference' and nets[0].cfg.vff_signal == 'averaged'
     commanded = ident.get('input_signal', 'applied') == 'commanded'
+    measured = controller.cfg.position_source == 'measured'
     phase = np.full((S, K), PHASE_CODES['pd' if controller.cfg.mode == 'pd' else 'loq'])
 
     log = {name: np.full((S, K, P), np.nan) for name in _LOGGED}
@@ -272,7 +277,8 @@ def run_batch(scenarios, dynamics='closed_form', timings=None, arms_kernel='nump
             y_des = controller.reference(k)[1] if use_y_des else None
             identifier.step(y, u_prev if k > 0 else None, y_des=y_des)
             snapshot = identifier.snapshot()
-            u = controller.compute(y, snapshot)
+            u = controller.compute(y, snapshot, position=arms.measured_position
+                                   if measured else None)
             info = controller.last
             row.update(Y=info['Y'], q_d=info['q_d'], qd_d=info['qd_d'], u=u,
                        E_o=snapshot['E_o'], gamma=snapshot['forgetting'],
