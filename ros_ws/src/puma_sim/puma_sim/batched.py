@@ -29,6 +29,7 @@ else by name.
 import numpy as np
 
 from .arm_parameters import APPENDIX_A
+from .integrators import _STEPS, rk4_step
 from .simulator import sample_of
 
 __all__ = ['BatchedArms', 'check_supported']
@@ -140,26 +141,6 @@ def forward_dynamics(q, v, tau, c, gravity=APPENDIX_A.gravity):
     return out
 
 
-def _rk4(accel, q, v, dt):
-    """:func:`puma_sim.integrators.rk4_step` on arrays (n, S)."""
-    k1q, k1v = v, accel(q, v)
-    k2q = v + 0.5 * dt * k1v
-    k2v = accel(q + 0.5 * dt * k1q, k2q)
-    k3q = v + 0.5 * dt * k2v
-    k3v = accel(q + 0.5 * dt * k2q, k3q)
-    k4q = v + dt * k3v
-    k4v = accel(q + dt * k3q, k4q)
-    q_next = q + dt / 6.0 * (k1q + 2.0 * k2q + 2.0 * k3q + k4q)
-    v_next = v + dt / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
-    return q_next, v_next
-
-
-def _euler(accel, q, v, dt):
-    """:func:`puma_sim.integrators.euler_step` (eq. 2.45-2.46) on arrays (n, S)."""
-    a = accel(q, v)
-    return q + v * dt + 0.5 * a * dt * dt, v + a * dt
-
-
 class BatchedArms:
     """S PUMA 3 arms of equal shape (same Ts, integrator, substeps, joints).
 
@@ -205,7 +186,7 @@ class BatchedArms:
         self.configs = configs
         self.S, self.n = len(configs), 3
         self.Ts = first.sample_time
-        self._step = {'rk4': _rk4, 'euler': _euler}[first.integrator]
+        self._step = _STEPS[first.integrator]     # the single simulator's, on (n, S) arrays
         self.substeps = first.substeps
 
         def stack(name):
@@ -301,7 +282,7 @@ class BatchedArms:
         if self._kernel is not None:
             self._q, self._qd = self._kernel.integrate(
                 self._q, self._qd, tau_total, b, F, self._table, dt, self.substeps,
-                self._step is _rk4, APPENDIX_A.gravity)
+                self._step is rk4_step, APPENDIX_A.gravity)
         else:
             def accel(q, qd):
                 return forward_dynamics(q, qd, tau_total - b * qd - F * np.sign(qd), c)

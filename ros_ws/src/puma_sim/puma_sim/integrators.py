@@ -5,7 +5,8 @@
 * :func:`rk4_step`: classical 4th-order Runge-Kutta on the state (q, v).
 
 :func:`integrate` applies ``substeps`` equal steps over one sample period.
-All q, v have shape (n,) [rad, rad/s]; ``accel(q, v)`` returns shape (n,) [rad/s^2].
+All q, v have shape (n,) [rad, rad/s] (or (n, S): S runs at once, :mod:`.batched`);
+``accel(q, v)`` returns their shape [rad/s^2].
 """
 
 import numpy as np
