@@ -11,8 +11,9 @@ import numpy as np
 import pytest
 
 from loq_controller.controller import ControllerConfig, LoqController
-from loq_controller.derived_gains import (StartupProbe, TrustedInertia, dither_sigma,
-                                          effective_inertia, input_gain, safe_gains)
+from loq_controller.derived_gains import (IntegratedTorqueResponse, StartupProbe,
+                                          TrustedInertia, dither_sigma, effective_inertia,
+                                          input_gain, safe_gains)
 from sernn_ident.activation import Activation
 from sernn_ident.scaling import SignalScaling
 
@@ -114,6 +115,83 @@ def test_startup_probe_ramps_from_the_floor_and_finds_the_gain_under_gravity():
     np.testing.assert_allclose(probe.gain, G_true, rtol=0.5)
     assert abs(d[1]) == pytest.approx(0.05 / abs(probe.gain[1]))  # a kick of probe_velocity
     assert np.all(probe.inertia < 0.01 / G_true)      # the conservative side
+
+
+D_COUPLED = np.array([[2.0, 0.6], [0.6, 0.25]])      # inertia matrix of a coupled 2-joint arm
+GRAVITY = np.array([15.0, 3.0])                    # constant gravity torque [N m]
+
+
+def _coupled_run(samples, noise, seed, estimator='integrated'):
+    """ydot(k+1) = ydot(k) + Ts D^-1 (U(k) - gravity): a random probe plus a PD on the true
+    velocity (any feedback: the regression takes the whole applied torque)."""
+    rng = np.random.default_rng(seed)
+    Ts, D_inv = 0.01, np.linalg.inv(D_COUPLED)
+    probe = StartupProbe(2, Ts, [100.0, 100.0], floor=1e-6, ramp_rate=2.0, torque_fraction=0.5,
+                         probe_velocity=0.05, forgetting=0.98, estimator=estimator)
+    qd, q, u_prev = np.zeros(2), np.zeros(2), None
+    for k in range(samples):
+        y = qd + rng.normal(0.0, noise, 2)
+        probe.update(y, u_prev)
+        u = -np.array([40.0, 5.0]) * y - np.array([400.0, 50.0]) * q + probe.probe()
+        qd = qd + Ts * D_inv @ (u - GRAVITY)
+        q = q + Ts * qd
+        u_prev = u
+    return probe, Ts * np.diag(D_inv)
+
+
+def test_integrated_response_is_exact_on_a_noise_free_coupled_plant():
+    """Without noise ydot(k) = ydot(0) + D^-1 (T(k) - gravity t_k) exactly: W = D^-1."""
+    probe, _ = _coupled_run(12, noise=0.0, seed=1)
+    np.testing.assert_allclose(probe.response.W, np.linalg.inv(D_COUPLED), rtol=1e-6)
+    assert np.all(probe.response.W_se < 1e-6)
+
+
+def test_integrated_response_under_noise_is_unbiased_and_tighter_than_one_step():
+    """Velocity noise 0.1 rad/s, 150 samples, 20 seeds: inside its 3-se interval 19 of 20 times,
+    with a standard error a third or less of the one-step correlation's on the same data."""
+    inside, ratio = 0, []
+    for seed in range(20):
+        integrated, G_true = _coupled_run(150, noise=0.1, seed=seed)
+        one_step, _ = _coupled_run(150, noise=0.1, seed=seed, estimator='one_step')
+        inside += bool(np.all(np.abs(integrated.gain - G_true) < 3 * integrated.standard_error))
+        ratio.append(integrated.standard_error / one_step.standard_error)
+    assert inside >= 19
+    assert np.median(ratio) < 1 / 3
+
+
+def test_precise_waits_for_the_relative_confidence_half_width():
+    probe = StartupProbe(1, 0.01, [10.0], floor=0.1, ramp_rate=2.0, torque_fraction=0.5,
+                         probe_velocity=0.05, estimator='integrated', precision=0.3)
+    probe.response.W, probe.response.W_se = np.array([[2.0]]), np.array([0.25])
+    assert probe.known[0] and not probe.precise[0]        # 3 se = 0.75 > 0.3 |W|
+    probe.response.W_se = np.array([0.2])
+    assert probe.precise[0]                               # 3 se = 0.6 <= 0.6
+    with pytest.raises(ValueError, match='estimator'):
+        StartupProbe(1, 0.01, [10.0], 0.1, 2.0, 0.5, 0.05, estimator='two_step')
+
+
+def test_probed_start_up_measures_the_puma3_inertia():
+    """On the simulated PUMA 3 (velocity noise 0.01), the probe ends within 1 s with every
+    joint's inertia between half and 1.1 times 1 / (D^-1)_jj at q0 (measured: 0.72-0.88)."""
+    import dataclasses
+
+    from sernn_experiment.closed_loop import build_controller, build_simulator
+    from sernn_experiment.scenario import load_scenario
+
+    scenario = load_scenario('arm_puma3')
+    scenario = dataclasses.replace(scenario, controller=dict(
+        scenario.controller, startup_law='probed', pd_kp=[0.0], pd_kd=[0.0],
+        dither_amplitude=[0.0]))
+    sim = build_simulator(scenario)
+    ctrl = build_controller(scenario, sim.model)
+    D = sim.model.inertia(np.asarray(sim.config.initial_position, dtype=float))
+    free = 1.0 / np.diag(np.linalg.inv(D))
+    for k in range(100):
+        sim.step(ctrl.compute(k, sim.measured_velocity, None))
+        if not ctrl._probing:
+            break
+    assert not ctrl._probing, 'the probe did not end within 1 s'
+    assert np.all((ctrl.inertia > 0.5 * free) & (ctrl.inertia < 1.1 * free)), ctrl.inertia / free
 
 
 def _config(n, **extra):

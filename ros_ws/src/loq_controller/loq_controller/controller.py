@@ -117,13 +117,22 @@ class ControllerConfig:
         probe sized from the torque limits (:class:`.derived_gains.StartupProbe`)
         measures each joint's input gain, and the start-up PD's gains (and
         the safe law's after it, unless ``safe_law: identified``) follow from
-        it; the start-up lasts until every joint's response is significant.
+        it; the start-up lasts until every joint's gain is measured (``probe_precision``).
     probe_floor, probe_ramp_rate, probe_torque_fraction : float
         The probe's first amplitude and cap (fractions of ``torque_limit``)
         and its growth per sample.
     probe_velocity : list of float
         Velocity change per sample [rad/s] of the probe once the joint's
         response is known.
+    probe_estimator : str
+        How the probe's response is measured: ``integrated`` (the velocity
+        against the integrated applied torque,
+        :class:`.derived_gains.IntegratedTorqueResponse`) or ``one_step``
+        (each probe against the next velocity change: the first version).
+    probe_precision : float
+        The probe stops when every joint's gain is known to this relative
+        confidence half-width (``t se <= probe_precision |G|``; 1: as soon as
+        it is significant, the first version's rule).
     pd_integral_limit : float
         Bound on the PID integral torque [N m].
     ct_kp, ct_kd : list of float
@@ -223,6 +232,8 @@ class ControllerConfig:
     probe_ramp_rate: float = 2.0
     probe_torque_fraction: float = 0.5
     probe_velocity: list = dataclasses.field(default_factory=lambda: [0.05])
+    probe_estimator: str = 'integrated'
+    probe_precision: float = 0.3
     startup: bool = True
     startup_min_time: float = 0.3
     startup_error_threshold: float = 0.3
@@ -357,8 +368,9 @@ class LoqController:
         self._dither = np.zeros(cfg.n_joints)
         self.probe = StartupProbe(
             cfg.n_joints, cfg.Ts, cfg.torque_limit, cfg.probe_floor, cfg.probe_ramp_rate,
-            cfg.probe_torque_fraction, cfg.probe_velocity,
-            seed=cfg.dither_seed + 1) if cfg.startup_law == 'probed' and cfg.startup else None
+            cfg.probe_torque_fraction, cfg.probe_velocity, seed=cfg.dither_seed + 1,
+            estimator=cfg.probe_estimator, precision=cfg.probe_precision,
+        ) if cfg.startup_law == 'probed' and cfg.startup else None
         self._probing = self.probe is not None
         self._known = np.zeros(cfg.n_joints, dtype=bool)
         self.supervisor.ready = not self._probing
@@ -505,9 +517,9 @@ class LoqController:
         if self._probing:
             if in_startup and not np.all(self._known):
                 # start-up: gains from the probe's inertia (upper confidence bound of G)
-                self.probe.update(ydot)
+                self.probe.update(ydot, self._u_prev)      # U(k-1): the torque applied since
                 self.inertia = self.probe.inertia
-                self._known = self._known | self.probe.known
+                self._known = self._known | self.probe.precise
                 self._set_derived_gains(self.inertia)
                 return
             self._probing = False          # every joint's response known: the probe stops

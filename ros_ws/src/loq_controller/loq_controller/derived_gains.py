@@ -161,6 +161,85 @@ def dither_sigma(m, Ts, dither_velocity, torque_limit, torque_fraction):
     return np.minimum(sigma, float(torque_fraction) * np.asarray(torque_limit, dtype=float))
 
 
+class IntegratedTorqueResponse:
+    """Inverse inertia from the velocity's response to the integrated torque.
+
+    Over a short window a slowly moving rigid arm obeys (eq. 2.44 with the
+    gravity and Coriolis torques nearly constant)::
+
+        ydot(k) = c + b t_k + W T(k),   T(k) = Ts sum_{i<k} U(i),   W ~= D(q)^-1
+
+    ``U`` is the *whole* torque applied (feedback, probe, dither): all of it is
+    known to the controller, so nothing of it is noise.  Exponentially weighted
+    least squares over the shared regressor ``phi(k) = [1, t_k, T(k) / s]``
+    (``s`` the torque limits, for conditioning), one column of parameters per
+    joint, gives ``W`` and the standard error of its diagonal.  The regressor
+    ``T(k)`` integrates the probe, so its spread grows with the window, while
+    the one-step correlation of :class:`StartupProbe` (``estimator:
+    one_step``) compares each probe with one noisy velocity difference; the
+    measurement noise of ``ydot(k)`` is independent of ``T(k)``, which uses
+    only the torques of earlier samples.
+
+    Parameters
+    ----------
+    n : int
+    Ts : float
+    torque_scale : array_like, shape (n,)
+        Positive scale of each torque (the limits).
+    forgetting : float
+        Weight of the past per sample (0.995: about 200 samples).
+    """
+
+    def __init__(self, n, Ts, torque_scale, forgetting=0.995):
+        self.n, self.Ts, self.lam = int(n), float(Ts), float(forgetting)
+        self.scale = np.asarray(torque_scale, dtype=float).reshape(-1)
+        self.T = np.zeros(self.n)               # T(k) / s
+        self.k = 0
+        self.S_pp = np.zeros((self.n + 2, self.n + 2))     # sum lam^(k-i) phi phi^T
+        self.S_py = np.zeros((self.n + 2, self.n))         # sum lam^(k-i) phi ydot^T
+        self.S_yy = np.zeros(self.n)                        # sum lam^(k-i) ydot^2
+        self.count = 0.0
+        self.W = np.zeros((self.n, self.n))
+        self.W_se = np.full(self.n, np.inf)
+
+    def update(self, ydot, u_applied):
+        """Feed ydot(k) and U(k-1), the torque applied over k-1 -> k (None at k = 0)."""
+        if u_applied is not None and self.k > 0:
+            self.T = self.T + self.Ts * np.asarray(u_applied, dtype=float) / self.scale
+        self.k += 1
+        y = np.asarray(ydot, dtype=float).reshape(-1)
+        if not (np.all(np.isfinite(y)) and np.all(np.isfinite(self.T))):
+            return
+        phi = np.concatenate(([1.0, self.k * self.Ts], self.T))
+        lam = self.lam
+        self.S_pp = lam * self.S_pp + np.outer(phi, phi)
+        self.S_py = lam * self.S_py + np.outer(phi, y)
+        self.S_yy = lam * self.S_yy + y * y
+        self.count = lam * self.count + 1.0
+        dof = self.count - (self.n + 2)
+        if dof < 2.0:
+            return
+        try:
+            S_inv = np.linalg.inv(self.S_pp)
+        except np.linalg.LinAlgError:
+            return
+        theta = S_inv @ self.S_py                       # (n + 2, n)
+        rss = np.maximum(self.S_yy - np.einsum('ij,ij->j', self.S_py, theta), 0.0)
+        # W_ji = d ydot_j / d T_i; se of W_jj from the residual variance of joint j
+        self.W = theta[2:, :].T / self.scale[None, :]
+        self.W_se = np.sqrt(rss / dof * np.maximum(np.diag(S_inv)[2:], 0.0)) / self.scale
+
+    @property
+    def gain(self):
+        """``G_jj = Ts W_jj`` (the one-step gain of :class:`StartupProbe`)."""
+        return self.Ts * np.diag(self.W)
+
+    @property
+    def standard_error(self):
+        """Standard error of ``G_jj`` (inf until there are more samples than parameters)."""
+        return self.Ts * self.W_se
+
+
 class StartupProbe:
     """Start-up excitation sized from the torque limits, and the input gains it measures.
 
@@ -182,6 +261,13 @@ class StartupProbe:
     buried in the noise; its gain rises as the probe grows, so every joint is
     held and excited from a torque far below any limit.
 
+    ``estimator: integrated`` takes ``G_j`` and ``se_j`` from
+    :class:`IntegratedTorqueResponse` (the velocity against the integrated
+    applied torque) instead; it needs the applied torque in :meth:`update`.
+    The start-up's measurement is done when every joint is :attr:`precise`:
+    ``t se_j <= precision |G_j|`` (``precision`` 1: as soon as the response is
+    significant, the original rule).
+
     Parameters
     ----------
     n : int
@@ -194,10 +280,17 @@ class StartupProbe:
         Significance of a response, and the confidence factor of m.
     forgetting : float
     seed : int
+    estimator : str
+        ``one_step`` or ``integrated``.
+    precision : float
+        Relative confidence half-width at which a joint's gain is measured.
+    integrated_forgetting : float
+        ``forgetting`` of :class:`IntegratedTorqueResponse`.
     """
 
     def __init__(self, n, Ts, torque_limit, floor, ramp_rate, torque_fraction, probe_velocity,
-                 t=3.0, forgetting=0.98, seed=0):
+                 t=3.0, forgetting=0.98, seed=0, estimator='one_step', precision=1.0,
+                 integrated_forgetting=0.995):
         self.Ts = float(Ts)
         self.cap = float(torque_fraction) * np.asarray(torque_limit, dtype=float)
         self.amplitude = np.minimum(float(floor) * np.asarray(torque_limit, dtype=float),
@@ -211,16 +304,27 @@ class StartupProbe:
         self._y_prev = None
         self._d_prev = np.zeros(n)
         self.n = int(n)
+        if estimator not in ('one_step', 'integrated'):
+            raise ValueError(f'estimator={estimator!r} is not allowed; expected one_step or '
+                             'integrated')
+        self.response = IntegratedTorqueResponse(
+            n, Ts, np.asarray(torque_limit, dtype=float), integrated_forgetting) \
+            if estimator == 'integrated' else None
+        self.precision = float(precision)
 
     @property
     def gain(self):
         """G_j (0 before any probe)."""
+        if self.response is not None:
+            return self.response.gain
         with np.errstate(divide='ignore', invalid='ignore'):
             return np.where(self.S_dd > 0, self.S_yd / self.S_dd, 0.0)
 
     @property
     def standard_error(self):
         """se_j (inf before any probe)."""
+        if self.response is not None:
+            return self.response.standard_error
         with np.errstate(divide='ignore', invalid='ignore'):
             rss = np.maximum(self.S_yy - self.S_yd * self.gain, 0.0)
             se = np.sqrt(rss / (self.count - 1.0)) / np.sqrt(self.S_dd)
@@ -233,15 +337,23 @@ class StartupProbe:
         return np.abs(self.gain) > self.t * self.standard_error
 
     @property
+    def precise(self):
+        """Joints whose gain is measured: t se_j <= precision |G_j| (and significant)."""
+        return self.known & (self.t * self.standard_error <= self.precision * np.abs(self.gain))
+
+    @property
     def inertia(self):
         """m_j = Ts / (|G_j| + t se_j) [kg m^2] (0 before any probe)."""
         with np.errstate(divide='ignore', invalid='ignore'):
             m = self.Ts / (np.abs(self.gain) + self.t * self.standard_error)
         return np.where(np.isfinite(m), m, 0.0)
 
-    def update(self, ydot):
-        """Feed ydot(k) (the response to the probe d(k-1))."""
+    def update(self, ydot, u_applied=None):
+        """Feed ydot(k) (the response to the probe d(k-1)); ``u_applied``: the whole
+        torque U(k-1) applied over k-1 -> k (used by ``estimator: integrated``)."""
         y = np.asarray(ydot, dtype=float).reshape(-1)
+        if self.response is not None:
+            self.response.update(y, u_applied)
         if self._y_prev is not None and np.all(np.isfinite(y)):
             dy, d, lam = y - self._y_prev, self._d_prev, self.lam
             self.S_yd = lam * self.S_yd + dy * d

@@ -86,6 +86,12 @@ CONFIG_PARAMETERS = (
           'torque_limit', low=0, high=1, low_open=True),
     _spec('probe_velocity', 'double_array', 'startup_law probed: velocity change per sample '
           '[rad/s] of the probe once the response is significant', **POSITIVE),
+    _spec('probe_estimator', 'string', 'startup_law probed: integrated: the velocity against '
+          'the integrated applied torque; one_step: each probe against the next velocity change',
+          choices=('integrated', 'one_step')),
+    _spec('probe_precision', 'double', 'startup_law probed: the probe stops when every joint\'s '
+          'gain is known to this relative confidence half-width (1: once significant)',
+          low=0, high=1, low_open=True),
     _spec('safe_velocity_gain', 'double_array', 'kappa_d of the identified safe law: fraction '
           'of a velocity error removed per sample (stable below 2)', low=0, high=2,
           high_open=True),
