@@ -154,9 +154,19 @@ def test_integrated_response_under_noise_is_unbiased_and_tighter_than_one_step()
         integrated, G_true = _coupled_run(150, noise=0.1, seed=seed)
         one_step, _ = _coupled_run(150, noise=0.1, seed=seed, estimator='one_step')
         inside += bool(np.all(np.abs(integrated.gain - G_true) < 3 * integrated.standard_error))
-        ratio.append(integrated.standard_error / one_step.standard_error)
+        ratio.append(integrated.response.standard_error / one_step.standard_error)
     assert inside >= 19
     assert np.median(ratio) < 1 / 3
+
+
+def test_integrated_probe_takes_the_tighter_estimate_per_joint():
+    """Before n + 4 samples only the one-step estimate exists; after 150 the integrated one."""
+    early, _ = _coupled_run(4, noise=0.1, seed=2)
+    assert np.all(np.isinf(early.response.standard_error))
+    np.testing.assert_array_equal(early.standard_error, early._one_step()[1])
+    late, _ = _coupled_run(150, noise=0.1, seed=2)
+    np.testing.assert_array_equal(late.gain, late.response.gain)
+    np.testing.assert_array_equal(late.standard_error, late.response.standard_error)
 
 
 def test_precise_waits_for_the_relative_confidence_half_width():

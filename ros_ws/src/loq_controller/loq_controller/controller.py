@@ -229,7 +229,7 @@ class ControllerConfig:
     inertia_growth: float = 1.05
     startup_law: str = 'fixed'
     probe_floor: float = 1e-6
-    probe_ramp_rate: float = 2.0
+    probe_ramp_rate: float = 4.0
     probe_torque_fraction: float = 0.5
     probe_velocity: list = dataclasses.field(default_factory=lambda: [0.05])
     probe_estimator: str = 'integrated'

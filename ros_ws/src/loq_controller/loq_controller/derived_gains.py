@@ -261,9 +261,12 @@ class StartupProbe:
     buried in the noise; its gain rises as the probe grows, so every joint is
     held and excited from a torque far below any limit.
 
-    ``estimator: integrated`` takes ``G_j`` and ``se_j`` from
-    :class:`IntegratedTorqueResponse` (the velocity against the integrated
-    applied torque) instead; it needs the applied torque in :meth:`update`.
+    ``estimator: integrated`` takes per joint the tighter of this estimate and
+    that of :class:`IntegratedTorqueResponse` (the velocity against the
+    integrated applied torque): the one-step one from the third sample, the
+    integrated one once it has more samples than its ``n + 2`` parameters and
+    from then on about a third of the one-step standard error; it needs the
+    applied torque in :meth:`update`.
     The start-up's measurement is done when every joint is :attr:`precise`:
     ``t se_j <= precision |G_j|`` (``precision`` 1: as soon as the response is
     significant, the original rule).
@@ -310,26 +313,37 @@ class StartupProbe:
         self.response = IntegratedTorqueResponse(
             n, Ts, np.asarray(torque_limit, dtype=float), integrated_forgetting) \
             if estimator == 'integrated' else None
+        self.mode = estimator
         self.precision = float(precision)
+
+    def _one_step(self):
+        """G_j and se_j of the one-step correlation (0 and inf before any probe)."""
+        with np.errstate(divide='ignore', invalid='ignore'):
+            G = np.where(self.S_dd > 0, self.S_yd / self.S_dd, 0.0)
+            rss = np.maximum(self.S_yy - self.S_yd * G, 0.0)
+            se = np.sqrt(rss / (self.count - 1.0)) / np.sqrt(self.S_dd)
+        # one degree of freedom goes to G: at least 3 samples
+        return G, np.where((self.S_dd > 0) & (self.count > 2.0), se, np.inf)
+
+    def _estimate(self):
+        G, se = self._one_step()
+        if self.response is not None and self.mode == 'integrated':
+            # per joint the tighter of the two: the one-step one from sample 3, the
+            # integrated one once there are more samples than its n + 2 parameters
+            G_i, se_i = self.response.gain, self.response.standard_error
+            tighter = se_i <= se
+            G, se = np.where(tighter, G_i, G), np.where(tighter, se_i, se)
+        return G, se
 
     @property
     def gain(self):
         """G_j (0 before any probe)."""
-        if self.response is not None:
-            return self.response.gain
-        with np.errstate(divide='ignore', invalid='ignore'):
-            return np.where(self.S_dd > 0, self.S_yd / self.S_dd, 0.0)
+        return self._estimate()[0]
 
     @property
     def standard_error(self):
         """se_j (inf before any probe)."""
-        if self.response is not None:
-            return self.response.standard_error
-        with np.errstate(divide='ignore', invalid='ignore'):
-            rss = np.maximum(self.S_yy - self.S_yd * self.gain, 0.0)
-            se = np.sqrt(rss / (self.count - 1.0)) / np.sqrt(self.S_dd)
-        # one degree of freedom goes to G: at least 3 samples
-        return np.where((self.S_dd > 0) & (self.count > 2.0), se, np.inf)
+        return self._estimate()[1]
 
     @property
     def known(self):

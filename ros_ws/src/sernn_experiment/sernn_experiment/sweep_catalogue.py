@@ -78,13 +78,14 @@ ABLATIONS = {
     'loq_probed': {'preset': 'default', 'startup_law': 'probed', 'dither_amplitude': 0.0,
                    'dither_velocity': 0.005, 'pd_kp': 0.0, 'pd_kd': 0.0},
     # the same with the probe's first estimator (each probe against the next velocity change,
-    # stopped once significant): the measurement of docs/results/arms.md before the integrated one
+    # stopped once significant, ramp 2x per sample): docs/results/arms.md's first round
     'loq_probed+encoders': {'preset': 'default', 'startup_law': 'probed', 'dither_amplitude': 0.0,
                             'dither_velocity': 0.005, 'pd_kp': 0.0, 'pd_kd': 0.0,
                             'position_source': 'measured', '_sim': ENCODERS},
     'loq_probed_one_step': {'preset': 'default', 'startup_law': 'probed', 'dither_amplitude': 0.0,
                             'dither_velocity': 0.005, 'pd_kp': 0.0, 'pd_kd': 0.0,
-                            'probe_estimator': 'one_step', 'probe_precision': 1.0},
+                            'probe_estimator': 'one_step', 'probe_precision': 1.0,
+                            'probe_ramp_rate': 2.0},
 }
 #: the simulator's actuator model of issue 17: 20 Hz torque bandwidth, rate limit from the
 #: joint limits (effort_limit / 0.05 s)
