@@ -182,7 +182,7 @@ def test_precise_waits_for_the_relative_confidence_half_width():
 
 def test_probed_start_up_measures_the_puma3_inertia():
     """On the simulated PUMA 3 (velocity noise 0.01), the probe ends within 1 s with every
-    joint's inertia between half and 1.1 times 1 / (D^-1)_jj at q0 (measured: 0.72-0.88)."""
+    joint's inertia between half and 1.1 times 1 / (D^-1)_jj at q0 (measured: 0.72-0.96)."""
     import dataclasses
 
     from sernn_experiment.closed_loop import build_controller, build_simulator
