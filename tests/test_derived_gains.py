@@ -11,9 +11,8 @@ import numpy as np
 import pytest
 
 from loq_controller.controller import ControllerConfig, LoqController
-from loq_controller.derived_gains import (IntegratedTorqueResponse, StartupProbe,
-                                          TrustedInertia, dither_sigma, effective_inertia,
-                                          input_gain, safe_gains)
+from loq_controller.derived_gains import (StartupProbe, TrustedInertia, dither_sigma,
+                                          effective_inertia, input_gain, safe_gains)
 from sernn_ident.activation import Activation
 from sernn_ident.scaling import SignalScaling
 
