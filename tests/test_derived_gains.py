@@ -229,15 +229,15 @@ def test_the_controller_uses_the_fixed_pd_in_start_up_then_the_identified_gains(
         ctrl.compute(k, np.zeros(3), snap)
     assert ctrl.phase == 'loq'
     np.testing.assert_allclose(ctrl.inertia, m)
-    np.testing.assert_allclose(ctrl.pd.kd, 0.3 * m / cfg.Ts)
-    np.testing.assert_allclose(ctrl.pd.kp, 0.3 * 0.3 * m / cfg.Ts ** 2)
-    np.testing.assert_allclose(ctrl.pd.ki, 0.05 * 0.3 * 0.3 * m / cfg.Ts ** 3)
+    np.testing.assert_allclose(ctrl.pd.kd, 0.45 * m / cfg.Ts)      # kappa_d 0.45 (default)
+    np.testing.assert_allclose(ctrl.pd.kp, 0.3 * 0.45 * m / cfg.Ts ** 2)
+    np.testing.assert_allclose(ctrl.pd.ki, 0.05 * 0.3 * 0.45 * m / cfg.Ts ** 3)
     np.testing.assert_allclose(ctrl._dither_sigma(), 0.005 * m / cfg.Ts)
     # the start-up PD bounds the inertia: m <= pd_kd Ts / kappa_d
     low = LoqController(_config(3, pd_kd=[30.0]), lambda t: (np.zeros(3), np.zeros(3)))
     for k in range(80):
         low.compute(k, np.zeros(3), snap)
-    np.testing.assert_allclose(low.inertia, np.minimum(m, 30.0 * cfg.Ts / 0.3))
+    np.testing.assert_allclose(low.inertia, np.minimum(m, 30.0 * cfg.Ts / 0.45))
 
 
 @pytest.mark.parametrize('n', [2, 3, 6, 7])

@@ -222,7 +222,7 @@ class ControllerConfig:
     ct_kp: list = dataclasses.field(default_factory=lambda: [400.0])
     ct_kd: list = dataclasses.field(default_factory=lambda: [40.0])
     safe_law: str = 'fixed'
-    safe_velocity_gain: list = dataclasses.field(default_factory=lambda: [0.3])
+    safe_velocity_gain: list = dataclasses.field(default_factory=lambda: [0.45])
     safe_position_gain: list = dataclasses.field(default_factory=lambda: [0.3])
     safe_integral_gain: list = dataclasses.field(default_factory=lambda: [0.05])
     safe_integral_fraction: float = 0.5
