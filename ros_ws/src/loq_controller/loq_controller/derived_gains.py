@@ -313,7 +313,6 @@ class StartupProbe:
         self.response = IntegratedTorqueResponse(
             n, Ts, np.asarray(torque_limit, dtype=float), integrated_forgetting) \
             if estimator == 'integrated' else None
-        self.mode = estimator
         self.precision = float(precision)
 
     def _one_step(self):
@@ -327,7 +326,7 @@ class StartupProbe:
 
     def _estimate(self):
         G, se = self._one_step()
-        if self.response is not None and self.mode == 'integrated':
+        if self.response is not None:
             # per joint the tighter of the two: the one-step one from sample 3, the
             # integrated one once there are more samples than its n + 2 parameters
             G_i, se_i = self.response.gain, self.response.standard_error

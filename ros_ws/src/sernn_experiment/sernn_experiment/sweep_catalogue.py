@@ -77,11 +77,12 @@ ABLATIONS = {
     # nothing per arm: the probed start-up, the safe law and the dither from it (issue 12)
     'loq_probed': {'preset': 'default', 'startup_law': 'probed', 'dither_amplitude': 0.0,
                    'dither_velocity': 0.005, 'pd_kp': 0.0, 'pd_kd': 0.0},
-    # the same with the probe's first estimator (each probe against the next velocity change,
-    # stopped once significant, ramp 2x per sample): docs/results/arms.md's first round
+    # the same, the controller using the measured position (encoders)
     'loq_probed+encoders': {'preset': 'default', 'startup_law': 'probed', 'dither_amplitude': 0.0,
                             'dither_velocity': 0.005, 'pd_kp': 0.0, 'pd_kd': 0.0,
                             'position_source': 'measured', '_sim': ENCODERS},
+    # the same with the probe's first estimator (each probe against the next velocity change,
+    # stopped once significant, ramp 2x per sample): docs/results/arms.md's first round
     'loq_probed_one_step': {'preset': 'default', 'startup_law': 'probed', 'dither_amplitude': 0.0,
                             'dither_velocity': 0.005, 'pd_kp': 0.0, 'pd_kd': 0.0,
                             'probe_estimator': 'one_step', 'probe_precision': 1.0,
