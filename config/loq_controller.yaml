@@ -16,9 +16,13 @@
     snapshot_timeout: 5.0
     # oldest snapshot [samples] used when the current one is late
     max_snapshot_age: 10
+    # loop_mode realtime: how long u(k) waits for state k's own snapshot before it uses the
+    # previous one, as a fraction of the period between states on the wall clock (measured);
+    # 0: no wait (at 100 Hz beside a CPU hog a wait of 0.4 missed 2-20x more deadlines)
+    snapshot_wait: 0.0
     # the sim's mode: lockstep (each state waits for its own snapshot, every state answered);
-    # realtime (no wait: the newest snapshot no older than max_snapshot_age, only the newest
-    # state answered, delay_compensation auto = predict)
+    # realtime (the own snapshot if there within snapshot_wait, else the newest no older than
+    # max_snapshot_age; only the newest state answered, delay_compensation auto = predict)
     loop_mode: lockstep
     # mode computed_torque: the puma_sim params file whose model the oracle reads (payload
     # events included)

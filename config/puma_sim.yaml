@@ -93,12 +93,13 @@
     # realtime safe stop: 'brake' = joint brakes engaged (qd = 0, q held, as the PUMA's power-
     # off brakes); 'zero_torque' = commanded torque 0
     safe_stop: brake
-    # lockstep: subscribers to the state topic to wait for before publishing state 0
+    # subscribers to the state topic to wait for before publishing state 0 (realtime: and
+    # starting the clock)
     min_state_subscribers: 1
-    # lockstep: subscribers to the ground-truth and clock topics to wait for as well (1 when a
-    # recorder records the run)
+    # subscribers to the ground-truth and clock topics to wait for as well (1 when a recorder
+    # records the run)
     min_truth_subscribers: 0
-    # lockstep: wall time [s] to wait for min_state_subscribers and a command publisher before
+    # wall time [s] to wait for min_state_subscribers and a command publisher before
     # publishing state 0 anyway (with a warning); 0 = wait forever
     startup_timeout: 20.0
     # period [s] of /diagnostics (realtime: wall time; lockstep: sim time)

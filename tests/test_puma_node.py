@@ -153,7 +153,8 @@ def test_malformed_and_unstamped_commands_never_step_the_sim_and_are_counted(lau
 @pytest.mark.parametrize('safe_stop', ['brake', 'zero_torque'])
 def test_realtime_silent_controller_leads_to_safe_stop(launch, test_node, safe_stop):
     params = dict(mode='realtime', velocity_noise_variance=0.0, command_timeout=0.3,
-                  diagnostics_period=0.1, initial_position=[0.0, 0.5, 0.0], safe_stop=safe_stop)
+                  diagnostics_period=0.1, initial_position=[0.0, 0.5, 0.0], safe_stop=safe_stop,
+                  min_state_subscribers=0)     # this test reads the ground truth only
     truth = test_node.collect('/puma/ground_truth', JointState, depth=10000)
     diagnostics = test_node.collect('/diagnostics', DiagnosticArray)
     publisher = test_node.publisher('/effort_controller/commands', Float64MultiArray)

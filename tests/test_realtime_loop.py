@@ -6,9 +6,13 @@ three-process loop with its one-sample delay.
   periods and the missed deadlines, and /diagnostics goes WARN.
 * The three nodes in realtime (``sernn-experiment run`` of the shipped
   realtime scenario, slowed to a twentieth of real time so that a loaded CI
-  machine meets most deadlines): the arm stays bounded and tracks.  With the one-sample delay
-  and no compensation the same loop runs away (in process, deterministic:
-  tens of rad RMS), so the bound here fails a broken delay handling.
+  machine meets its deadlines), the controller waiting for each sample's own
+  snapshot (``snapshot_wait``): every command on time and on its own
+  snapshot, the run equals the in-process delayed loop
+  (``closed_loop.run(command_delay=1)``) bit for bit; the arm stays bounded
+  and tracks.  With the one-sample delay and no compensation the same loop
+  runs away (in process, deterministic: a few rad RMS), so the bound fails
+  a broken delay handling.
 """
 
 import json
@@ -21,7 +25,8 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from ros_harness import wait_for
-from sernn_experiment.closed_loop import run_scenario
+from sernn_experiment.closed_loop import run, run_scenario
+from sernn_experiment.experiment_report import load_run
 from sernn_experiment.scenario import load_scenario
 
 STARTUP = 60.0
@@ -112,8 +117,11 @@ def test_realtime_three_process_loop_stays_bounded_and_tracks(tmp_path):
     # deadlines (the benchmark, scripts/bench_realtime.py, runs it at full speed)
     scenario = load_scenario('thesis_7_4_2_realtime').with_changes(
         duration=3.5, sim={'speed_factor': 0.05})
-    summary = run_experiment(scenario, tmp_path / 'run')
+    summary = run_experiment(scenario, tmp_path / 'run',
+                             node_parameters={'loq_controller': {'snapshot_wait': 0.4}})
     metrics, timing = summary['metrics'], summary['realtime']
+    controller = json.loads((tmp_path / 'run' / 'statistics' / 'loq_controller.json')
+                            .read_text())
     # the same loop with the one-sample delay and no compensation runs away
     broken = run_scenario(scenario, controller={'delay_compensation': 'none'},
                           command_delay=1).metrics
@@ -122,3 +130,21 @@ def test_realtime_three_process_loop_stays_bounded_and_tracks(tmp_path):
     assert metrics['rms_true_position'] < 0.15, (metrics, timing)
     assert timing['commands'] > 0.5 * timing['samples']
     assert timing['latency_ms']['p50'] > 0.0
+    # the controller waits (snapshot_wait 0.4 of 200 ms) for each state's own snapshot;
+    # without the wait nearly every command uses the previous one (338 of 351 measured)
+    assert controller['previous_snapshots'] <= 0.05 * timing['samples'], controller
+    on_time = timing['missed_deadlines'] == 0 and controller['previous_snapshots'] == 0
+    if on_time:
+        # the realtime sim's start, latch and the controller's wait are the in-process
+        # delayed loop's order exactly (not a tolerance: one sample out of order differs)
+        recorded = load_run(tmp_path / 'run' / 'bag' / 'bag_0.mcap')
+        delayed = run(scenario.with_changes(controller={'delay_compensation': 'predict'}),
+                      command_delay=1).log
+        K = len(delayed['u'])
+        assert len(recorded['u']) >= K
+        np.testing.assert_array_equal(recorded['u'][:K], delayed['u'])
+        np.testing.assert_array_equal(recorded['ydot'][:K], delayed['ydot'])
+    else:
+        # a loaded machine missed a deadline of 200 ms: the bound above is what holds
+        print(f'realtime run not on time (missed {timing["missed_deadlines"]}, previous '
+              f'snapshots {controller["previous_snapshots"]}): equality not checked')

@@ -29,13 +29,18 @@ older than ``max_snapshot_age`` samples is used instead, and counted as
 stale; with none such the controller's safe law is used (no weights: the
 core's ``None``).  States are processed strictly in order, one command each.
 
-``loop_mode: realtime`` (the sim's realtime mode; the runner sets it): no
-waiting.  u(k) uses state k's own snapshot if it is there, else at once the
-newest one no older than ``max_snapshot_age`` samples (one sample old:
-``previous_snapshots``, the usual case, since the identifier runs beside the
-controller; older: ``stale_snapshots``).  Every state is still processed in
-order (the position integral needs each velocity), but when a newer state is
-already waiting, the command of the older one is not sent
+``loop_mode: realtime`` (the sim's realtime mode; the runner sets it): a
+bounded wait.  u(k) uses state k's own snapshot if it arrives within
+``snapshot_wait`` of the period between states (wall clock, the median of
+the last publication intervals), else the newest one no older than
+``max_snapshot_age`` samples (one sample old: ``previous_snapshots``; older:
+``stale_snapshots``).  The identifier updates on state k beside the
+controller, so without a wait (``snapshot_wait: 0``, the default: at full
+speed on a loaded machine a wait costs deadlines) u(k) nearly always uses
+snapshot k-1; with one that is long enough, the realtime loop is the
+in-process delayed loop (``closed_loop.run(command_delay=1)``) bit for bit.
+Every state is still processed in order (the position integral needs each
+velocity), but when a newer state is already waiting, the command of the older one is not sent
 (``skipped_commands``: it would arrive after its deadline).
 ``delay_compensation: auto`` becomes ``predict`` (:mod:`.delay_compensation`),
 with the command sent last as the torque acting over k -> k+1.
@@ -44,7 +49,7 @@ with the command sent last as the torque acting over k -> k+1.
 import array
 import dataclasses
 import time
-from collections import OrderedDict
+from collections import OrderedDict, deque
 
 import numpy as np
 import yaml
@@ -160,6 +165,11 @@ class LoqControllerNode(Node):
         self.create_subscription(Float64MultiArray, 'sernn/weights', self.on_weights,
                                  LOCKSTEP_QOS)
         self.create_timer(0.005, self.on_timeout_check, clock=self.wall)
+        # realtime: one-shot (cancelled, re-armed per state) end of the wait for a snapshot
+        self.wait_timer = self.create_timer(1.0, self.on_wait_expired, clock=self.wall)
+        self.wait_timer.cancel()
+        self.state_intervals = deque(maxlen=15)   # wall-clock publication intervals [ns]
+        self._last_published = None
         # On the node clock: with use_sim_time, diagnostics follow the simulation.
         self.create_timer(self.params['diagnostics_period'], self.publish_diagnostics)
         self._rate_start = (time.monotonic(), 0)
@@ -230,6 +240,9 @@ class LoqControllerNode(Node):
         if order == 'restart':
             self._restart(stamp)
         self.state_order.accept(stamp, published)
+        if self._last_published is not None and published > self._last_published:
+            self.state_intervals.append(published - self._last_published)
+        self._last_published = published
         self.pending_states[stamp] = (msg, now)
         self._process()
 
@@ -273,8 +286,10 @@ class LoqControllerNode(Node):
             if snapshot is None:
                 waited = (self.wall.now().nanoseconds - received) * 1e-9
                 newer_state = len(self.pending_states) > 1
-                if not (self.realtime or newer_state
-                        or waited >= self.params['snapshot_timeout']):
+                wait = self._snapshot_wait() if self.realtime else self.params['snapshot_timeout']
+                if not newer_state and waited < wait:
+                    if self.realtime:
+                        self._arm_wait(wait - waited)
                     return
                 snapshot = self._fallback_snapshot(stamp)
             del self.pending_states[stamp]
@@ -285,6 +300,21 @@ class LoqControllerNode(Node):
     def on_timeout_check(self):
         if self.pending_states:
             self._process()
+
+    def _snapshot_wait(self):
+        """Realtime wait [s]: ``snapshot_wait`` x the period between states (Ts until
+        three intervals are known; the median, so that one late state does not count)."""
+        period = np.median(self.state_intervals) * 1e-9 if len(self.state_intervals) >= 3 \
+            else self.config.Ts
+        return self.params['snapshot_wait'] * period
+
+    def _arm_wait(self, remaining_s):
+        self.wait_timer.timer_period_ns = max(int(remaining_s * 1e9), 100_000)
+        self.wait_timer.reset()
+
+    def on_wait_expired(self):
+        self.wait_timer.cancel()
+        self._process()
 
     def _fallback_snapshot(self, stamp):
         """Newest snapshot not older than max_snapshot_age samples, else None."""

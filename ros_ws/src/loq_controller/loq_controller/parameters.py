@@ -164,10 +164,16 @@ NODE_PARAMETERS = (
     ParameterSpec('max_snapshot_age', 'int', 10,
                   'oldest snapshot [samples] used when the current one is late', low=0,
                   high=1000000, runtime=True),
+    ParameterSpec('snapshot_wait', 'double', 0.0,
+                  'loop_mode realtime: how long u(k) waits for state k\'s own snapshot before '
+                  'it uses the previous one, as a fraction of the period between states on '
+                  'the wall clock (measured); 0: no wait (at 100 Hz beside a CPU hog a wait '
+                  'of 0.4 missed 2-20x more deadlines)', low=0.0, high=0.9, runtime=True),
     ParameterSpec('loop_mode', 'string', 'lockstep',
                   "the sim's mode: lockstep (each state waits for its own snapshot, every "
-                  'state answered); realtime (no wait: the newest snapshot no older than '
-                  'max_snapshot_age, only the newest state answered, '
+                  'state answered); realtime (the own snapshot if there within snapshot_wait, '
+                  'else the newest no older than max_snapshot_age; only the newest state '
+                  'answered, '
                   'delay_compensation auto = predict)', choices=('lockstep', 'realtime')),
     ParameterSpec('oracle_sim_params_file', 'string', '',
                   'mode computed_torque: the puma_sim params file whose model the oracle '

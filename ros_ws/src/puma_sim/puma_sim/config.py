@@ -153,13 +153,14 @@ def parameter_specs(arm_model='puma3', arm=None):
           "realtime safe stop: 'brake' = joint brakes engaged (qd = 0, q held, as the "
           "PUMA's power-off brakes); 'zero_torque' = commanded torque 0", choices=SAFE_STOPS),
         S('min_state_subscribers', 'int', 1,
-          'lockstep: subscribers to the state topic to wait for before publishing state 0',
+          'subscribers to the state topic to wait for before publishing state 0 (realtime: '
+          'and starting the clock)',
           low=0, high=100),
         S('min_truth_subscribers', 'int', 0,
-          'lockstep: subscribers to the ground-truth and clock topics to wait for as well '
+          'subscribers to the ground-truth and clock topics to wait for as well '
           '(1 when a recorder records the run)', low=0, high=100),
         S('startup_timeout', 'double', 20.0,
-          'lockstep: wall time [s] to wait for min_state_subscribers and a command publisher '
+          'wall time [s] to wait for min_state_subscribers and a command publisher '
           'before publishing state 0 anyway (with a warning); 0 = wait forever',
           low=0.0, high=3600.0),
         S('diagnostics_period', 'double', 1.0,

@@ -68,7 +68,8 @@ Modes
        published, the node waits for its reliable messages to be
        acknowledged and exits with status 0.
 ``realtime``
-    A wall timer of period ``Ts / speed_factor`` steps the sim, one sample a
+    Startup as in lockstep (1.), then a wall timer of period
+    ``Ts / speed_factor``, started with state 0, steps the sim, one sample a
     tick (a tick that comes more than 1.5 periods after the previous one is
     counted, ``overrun_ticks``: the sim then runs slower than the wall
     clock, it never skips samples).  A command is accepted if valid, stamped
@@ -183,14 +184,13 @@ class PumaSimNode(Node):
         self._k_at_timer = -1
         self._period_ns = sample_stamp_ns(1, self.config.sample_time)
         self.diag_timer = self.create_timer(self.config.diagnostics_period, self._diag_tick)
+        self.startup_timer = self.create_timer(0.02, self._startup)
         if self.config.mode == 'lockstep':
-            self.startup_timer = self.create_timer(0.02, self._lockstep_startup)
             self.resend_timer = self.create_timer(RESEND_PERIOD_S / 5, self._resend_state)
         else:
-            self._started = True
-            self._publish_state()
             period = self.config.sample_time / self.config.speed_factor
             self.step_timer = self.create_timer(period, self._realtime_tick)
+            self.step_timer.cancel()          # started with state 0 (_startup)
         self.get_logger().info(
             f'{self.config.arm_model} arm, {self.config.mode} mode, Ts = '
             f'{self.config.sample_time} s, {self.config.integrator} x{self.config.substeps}, '
@@ -303,7 +303,7 @@ class PumaSimNode(Node):
         return min(self.truth_pub.get_subscription_count(),
                    self.clock_pub.get_subscription_count())
 
-    def _lockstep_startup(self):
+    def _startup(self):
         subscribers = self.state_pub.get_subscription_count()
         commanders = self.command_sub.get_publisher_count()
         truth_readers = self._truth_readers()
@@ -323,9 +323,12 @@ class PumaSimNode(Node):
                 'waiting for u(0)')
         self.startup_timer.cancel()
         self._started = True
-        self._state = 'running'
         self._rate_mark = (time.monotonic(), self.sim.k)
+        if self.config.mode == 'lockstep':
+            self._state = 'running'
         self._publish_state()
+        if self.config.mode == 'realtime':
+            self.step_timer.reset()           # the wall clock of the run starts at state 0
 
     def _resend_state(self):
         """Lockstep: state k again while its command is missing (see the module docstring)."""

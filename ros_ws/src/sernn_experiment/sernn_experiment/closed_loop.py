@@ -119,7 +119,8 @@ def run(scenario, progress=None, command_delay=0):
     command_delay : int, optional
         1: u(k) acts over k+1 -> k+2 and u(k-1) over k -> k+1 (the realtime
         sim's ``command_delay: 1`` with every command on time, without its
-        timing: deterministic); 0 (default): the lockstep order above.
+        timing: deterministic; over 0 -> 1, before any command, its
+        ``safe_stop``: brakes by default); 0 (default): the lockstep order above.
 
     Returns
     -------
@@ -142,6 +143,7 @@ def run(scenario, progress=None, command_delay=0):
     log['phase'] = np.zeros(K, dtype=int)
     identifier = GuardedIdentifier(net, ident['weight_limit'], ident['covariance_trace_limit'])
     u_acting = np.zeros(P)               # command_delay 1: the command acting over k -> k+1
+    braked_start = command_delay and scenario.sim.get('safe_stop', 'brake') == 'brake'
     for k in range(K):
         # /joint_states k: y(k) and the torque applied over the last step u(k-1)
         # (identifier.input_signal 'commanded': the saturated command of that step)
@@ -163,7 +165,10 @@ def run(scenario, progress=None, command_delay=0):
         log['gamma'][k] = net.forgetting['output']
         log['trace'][k] = net.covariance_trace['output']
         if command_delay:
-            sim.step(u_acting)
+            if k == 0 and braked_start:
+                sim.step_braked()            # no command yet: the realtime sim's safe stop
+            else:
+                sim.step(u_acting)
             u_acting = u
         else:
             sim.step(u)

@@ -84,7 +84,7 @@ def controller_parameters(scenario, reference_file, sim_params_file=None):
 
 
 def write_node_params(scenario, directory, state_readers=2, statistics_dir=None,
-                      truth_readers=0):
+                      truth_readers=0, overrides=None):
     """Write ``puma_sim.yaml``, ``sernn_ident.yaml``, ``loq_controller.yaml`` and
     ``reference.yaml`` for ``scenario`` into ``directory``; return their paths.
 
@@ -98,6 +98,9 @@ def write_node_params(scenario, directory, state_readers=2, statistics_dir=None,
         (1: a recorder).
     statistics_dir : path, optional
         If given, each node writes its publication counts there at exit.
+    overrides : dict, optional
+        ``{node: {parameter: value}}`` set last (a node name not written here
+        is refused).
     """
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
@@ -121,6 +124,10 @@ def write_node_params(scenario, directory, state_readers=2, statistics_dir=None,
     if statistics_dir is not None:
         for node in params:
             params[node]['statistics_file'] = str(Path(statistics_dir).resolve() / f'{node}.json')
+    for node, values in (overrides or {}).items():
+        if node not in params:
+            raise ValueError(f'node parameters for {node!r}: expected one of {sorted(params)}')
+        params[node].update(values)
     for node, values in params.items():
         # '/**': the file applies to the node under any namespace (launch files, ns:=/arm1)
         paths[node].write_text(yaml.safe_dump({'/**': {'ros__parameters': values}}))

@@ -304,8 +304,11 @@ def experiment_domain(environ=None):
         yield domain, 'a private domain; set ROS_DOMAIN_ID to watch the run live'
 
 
-def run_experiment(scenario, out, force=False, stream=sys.stdout):
+def run_experiment(scenario, out, force=False, stream=sys.stdout, node_parameters=None):
     """Run ``scenario`` (a Scenario, name or path) over DDS into folder ``out``.
+
+    ``node_parameters``: ROS parameters set on top of the scenario's, per node,
+    e.g. ``{'loq_controller': {'snapshot_wait': 0.0}}`` (each node checks them).
 
     Returns
     -------
@@ -318,7 +321,7 @@ def run_experiment(scenario, out, force=False, stream=sys.stdout):
     out = _prepare(out, force)
     say = lambda text: print(text, file=stream, flush=True)  # noqa: E731
     paths = write_node_params(scenario, out / 'params', state_readers=3, truth_readers=1,
-                              statistics_dir=out / 'statistics')
+                              statistics_dir=out / 'statistics', overrides=node_parameters)
     processes = []
     with experiment_domain() as (domain, origin):
         env = dict(os.environ, ROS_DOMAIN_ID=str(domain),
