@@ -32,13 +32,14 @@ core's ``None``).  States are processed strictly in order, one command each.
 ``loop_mode: realtime`` (the sim's realtime mode; the runner sets it): a
 bounded wait.  u(k) uses state k's own snapshot if it arrives within
 ``snapshot_wait`` of the period between states (wall clock, the median of
-the last publication intervals), else the newest one no older than
-``max_snapshot_age`` samples (one sample old: ``previous_snapshots``; older:
-``stale_snapshots``).  The identifier updates on state k beside the
-controller, so without a wait (``snapshot_wait: 0``, the default: at full
-speed on a loaded machine a wait costs deadlines) u(k) nearly always uses
-snapshot k-1; with one that is long enough, the realtime loop is the
-in-process delayed loop (``closed_loop.run(command_delay=1)``) bit for bit.
+the last publication intervals; for state 0, before the next state), else
+the newest one no older than ``max_snapshot_age`` samples (one sample old:
+``previous_snapshots``; older: ``stale_snapshots``).  The identifier updates
+on state k beside the controller, so without a wait (``snapshot_wait: 0``,
+the default: at full speed on a loaded machine a wait costs deadlines) u(k)
+nearly always uses snapshot k-1; with one that is long enough, the realtime
+loop is the in-process delayed loop (``closed_loop.run(command_delay=1)``)
+bit for bit.
 Every state is still processed in order (the position integral needs each
 velocity), but when a newer state is already waiting, the command of the older one is not sent
 (``skipped_commands``: it would arrive after its deadline).
@@ -288,7 +289,7 @@ class LoqControllerNode(Node):
                 newer_state = len(self.pending_states) > 1
                 wait = self._snapshot_wait() if self.realtime else self.params['snapshot_timeout']
                 if not newer_state and waited < wait:
-                    if self.realtime:
+                    if self.realtime and wait < float('inf'):
                         self._arm_wait(wait - waited)
                     return
                 snapshot = self._fallback_snapshot(stamp)
@@ -302,11 +303,15 @@ class LoqControllerNode(Node):
             self._process()
 
     def _snapshot_wait(self):
-        """Realtime wait [s]: ``snapshot_wait`` x the period between states (Ts until
-        three intervals are known; the median, so that one late state does not count)."""
-        period = np.median(self.state_intervals) * 1e-9 if len(self.state_intervals) >= 3 \
-            else self.config.Ts
-        return self.params['snapshot_wait'] * period
+        """Realtime wait [s]: ``snapshot_wait`` x the period between states on the wall
+        clock (the median of the last intervals, so that one late state does not count).
+        Before the first interval (state 0) the period is unknown (a slowed sim, a
+        real robot): a wait ends with the snapshot or with the next state."""
+        if self.params['snapshot_wait'] <= 0.0:
+            return 0.0
+        if not self.state_intervals:
+            return float('inf')
+        return self.params['snapshot_wait'] * np.median(self.state_intervals) * 1e-9
 
     def _arm_wait(self, remaining_s):
         self.wait_timer.timer_period_ns = max(int(remaining_s * 1e9), 100_000)
