@@ -88,8 +88,9 @@
     # (a real robot; default); 0 = it acts over k -> k+1, the period it arrived in (no delay;
     # not causal)
     command_delay: 1
-    # realtime: wall time [s] without a valid command before the safe stop
-    command_timeout: 0.5
+    # realtime: sim time [s] without a valid command (the last one held) before the safe stop;
+    # wall time command_timeout / speed_factor
+    command_timeout: 0.05
     # realtime safe stop: 'brake' = joint brakes engaged (qd = 0, q held, as the PUMA's power-
     # off brakes); 'zero_torque' = commanded torque 0
     safe_stop: brake

@@ -146,8 +146,9 @@ def parameter_specs(arm_model='puma3', arm=None):
           'over (puma_sim.command_latch): 1 = the command computed from state k acts from '
           'sample k+1 on (a real robot; default); 0 = it acts over k -> k+1, the period it '
           'arrived in (no delay; not causal)', low=0, high=1),
-        S('command_timeout', 'double', 0.5,
-          'realtime: wall time [s] without a valid command before the safe stop',
+        S('command_timeout', 'double', 0.05,
+          'realtime: sim time [s] without a valid command (the last one held) before the '
+          'safe stop; wall time command_timeout / speed_factor',
           low=0.001, high=3600.0),
         S('safe_stop', 'string', 'brake',
           "realtime safe stop: 'brake' = joint brakes engaged (qd = 0, q held, as the "

@@ -87,7 +87,10 @@ Modes
     sense-to-command latency (receipt minus the wall time its state was
     published) goes to the ``statistics_file`` (``realtime``), which
     ``sernn-experiment run`` summarises.  Safe stop:
-    when no valid command has arrived for ``command_timeout`` wall seconds
+    when no valid command has arrived for ``command_timeout`` seconds of sim
+    time (``command_timeout / speed_factor`` wall seconds; default 0.05 s, 5
+    periods at 100 Hz: holding a torque for 0.5 s let the arm run away after a
+    stall, docs/method.md section 8)
     (and before the first command), the sim steps with ``safe_stop``:
     ``brake`` (default; joint brakes engaged, qd = 0 and q held, zero motor
     torque, like the PUMA's power-off brakes) or ``zero_torque``; the applied
@@ -349,7 +352,8 @@ class PumaSimNode(Node):
             self.overrun_ticks += 1
         self._tick_wall = now
         timed_out = (self._last_command_wall is None
-                     or now - self._last_command_wall > self.config.command_timeout)
+                     or now - self._last_command_wall
+                     > self.config.command_timeout / self.config.speed_factor)
         delay = self.config.command_delay
         if delay == 0:
             self.latch.latch(self.sim.k, running=not timed_out and self._state == 'running')
