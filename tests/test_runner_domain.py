@@ -47,10 +47,13 @@ def test_a_run_in_the_users_domain_can_be_watched_live(ros_domain, test_node, tm
     states = test_node.collect('/joint_states', JointState, depth=1000)
     scenario = load_scenario('thesis_7_4_1').with_changes(duration=0.3, seed=2)
     stream = io.StringIO()
-    run_experiment(scenario, tmp_path / 'run', stream=stream)
+    # the sim waits for its three readers and this watcher (in another domain it would
+    # never match: the run starts after startup_timeout and the watcher sees nothing);
+    # a 0.3 s run can otherwise end before a watcher on a loaded machine has matched
+    run_experiment(scenario, tmp_path / 'run', stream=stream,
+                   node_parameters={'puma_sim': {'min_state_subscribers': 4}})
     assert f'ROS_DOMAIN_ID {ros_domain} (from ROS_DOMAIN_ID' in stream.getvalue()
     published = json.loads((tmp_path / 'run' / 'statistics' / 'puma_sim.json').read_text())
     sent = published['published']['/joint_states']
-    # the sim waits for its three readers (not this one): the first states may be missed
-    states.wait_for_count(sent // 2, timeout=30.0, what='states seen in the user domain')
-    assert 0 < len(states) <= sent
+    states.wait_for_count(sent, timeout=30.0, what='states seen in the user domain')
+    assert len(states) == sent
