@@ -39,10 +39,10 @@ on state k beside the controller, so without a wait (``snapshot_wait: 0``,
 the default: at full speed on a loaded machine a wait costs deadlines) u(k)
 nearly always uses snapshot k-1; with one that is long enough, the realtime
 loop is the in-process delayed loop (``closed_loop.run(command_delay=1)``)
-bit for bit.
-Every state is still processed in order (the position integral needs each
-velocity), but when a newer state is already waiting, the command of the older one is not sent
-(``skipped_commands``: it would arrive after its deadline).
+bit for bit.  Every state is still processed in order (the position
+integral needs each velocity), but when a newer state is already waiting,
+the command of the older one is not sent (``skipped_commands``: it would
+arrive after its deadline).
 ``delay_compensation: auto`` becomes ``predict`` (:mod:`.delay_compensation`),
 with the command sent last as the torque acting over k -> k+1.
 """

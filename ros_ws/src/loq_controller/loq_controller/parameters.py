@@ -168,7 +168,8 @@ NODE_PARAMETERS = (
                   'loop_mode realtime: how long u(k) waits for state k\'s own snapshot before '
                   'it uses the previous one, as a fraction of the period between states on '
                   'the wall clock (measured); 0: no wait (at 100 Hz beside a CPU hog a wait '
-                  'of 0.4 missed 2-20x more deadlines)', low=0.0, high=0.9, runtime=True),
+                  'of 0.4 missed a median of 48 deadlines in 1000, against 14)', low=0.0,
+                  high=0.9, runtime=True),
     ParameterSpec('loop_mode', 'string', 'lockstep',
                   "the sim's mode: lockstep (each state waits for its own snapshot, every "
                   'state answered); realtime (the own snapshot if there within snapshot_wait, '

@@ -143,7 +143,7 @@ def run(scenario, progress=None, command_delay=0):
     log['phase'] = np.zeros(K, dtype=int)
     identifier = GuardedIdentifier(net, ident['weight_limit'], ident['covariance_trace_limit'])
     u_acting = np.zeros(P)               # command_delay 1: the command acting over k -> k+1
-    braked_start = command_delay and scenario.sim.get('safe_stop', 'brake') == 'brake'
+    braked_start = command_delay and sim.config.safe_stop == 'brake'
     for k in range(K):
         # /joint_states k: y(k) and the torque applied over the last step u(k-1)
         # (identifier.input_signal 'commanded': the saturated command of that step)
