@@ -49,7 +49,7 @@ PER_RUN = ('q0', 'torque_limit', 'Q', 'R', 'rho', 'pd_kp', 'pd_kd', 'pd_ki', 'di
 REQUIRED = {
     'pd': {'delay_compensation': ('none', 'auto')},
     'loq': {'delay_compensation': ('none', 'auto'),
-            'safe_law': ('fixed',), 'startup_law': ('fixed',)},
+            'safe_law': ('fixed',), 'startup_law': ('fixed',), 'horizon': (1,)},
 }
 #: per-joint options that must be all zero (loq).
 ZERO_LISTS = ('dither_velocity',)

@@ -28,6 +28,7 @@ from .derived_gains import (StartupProbe, TrustedInertia, dither_sigma, effectiv
 from .delay_compensation import OneSampleAhead, delayed_ahead, positions_ahead
 from .parameters import CONFIG_PARAMETERS
 from .position_estimate import PositionIntegrator
+from .horizon_law import horizon_control
 from .smooth_law import (IdentifierObserver, approach_target, increment_weight,
                          loq_control_smooth)
 from .startup import LOQ, STARTUP, Supervisor
@@ -91,6 +92,10 @@ class ControllerConfig:
         whose estimate replaces ydot(k) and E_o(k) in the law
         (:class:`.smooth_law.IdentifierObserver`); 1 = measured (thesis);
         default 0.5 (issue 17: docs/results/chatter.md).
+    horizon : int
+        N: minimise the cost of the next N samples over a plan of N torques,
+        with the torque-change weight ``increment_weight``, and send the first
+        (:mod:`.horizon_law`); 1 = one sample (thesis).
     pd_kp, pd_kd, pd_ki : list of float
         PD baseline gains (mode ``pd``, and the safe law with ``safe_law:
         fixed``) [N m/rad], [N m s/rad], [N m/(rad s)]; the defaults are
@@ -215,6 +220,7 @@ class ControllerConfig:
     velocity_approach: list = dataclasses.field(default_factory=lambda: [1.0])
     increment_weight: list = dataclasses.field(default_factory=lambda: [0.0])
     velocity_observer_gain: float = 0.5
+    horizon: int = 1
     pd_kp: list = dataclasses.field(default_factory=lambda: [3000.0, 6000.0, 300.0])
     pd_kd: list = dataclasses.field(default_factory=lambda: [100.0, 200.0, 3.0])
     pd_ki: list = dataclasses.field(default_factory=lambda: [0.0])
@@ -324,6 +330,7 @@ PRESETS = {
         'dither_amplitude': 0.0, 'reference_prediction': 'euler',
         'position_observation': 'ginv', 'effort_weight': 'absolute', 'velocity_blend': 1.0,
         'velocity_approach': 1.0, 'increment_weight': 0.0, 'velocity_observer_gain': 1.0,
+        'horizon': 1,
     },
 }
 
@@ -470,6 +477,10 @@ class LoqController:
             q_d_next = q_d + qd_d * cfg.Ts
         if cfg.mode == 'loq':
             self._identify_inertia(ydot, snapshot)
+            if cfg.horizon > 1:
+                # Y_d(k+i), ydot_d(k+i), i = 1..N (horizon_law.py)
+                self._horizon_reference = np.array(
+                    [self.reference(t + i * cfg.Ts) for i in range(1, cfg.horizon + 1)])
         u_safe = self.pd.compute(q_d, qd_d, Y, ydot)
         info = {'k': k, 'q_d': q_d, 'qd_d': qd_d, 'Y': Y_measured.copy(), 'u_safe': u_safe}
         if ahead:
@@ -655,6 +666,16 @@ class LoqController:
             h = loq_target(A, C, E_m, ydot, act.ginv(ydot), p_next, p_next, self._rho_matrix,
                            free)
             r = approach_target(r, h, np.asarray(cfg.velocity_approach))
+        if cfg.horizon > 1:
+            q_h, qd_h = self._horizon_reference[:, 0], self._horizon_reference[:, 1]
+            if scales is not None:
+                qd_h, q_h = (qd_h - scales.y_offset) / scales.y_scale, q_h / scales.y_scale
+            v_d_h = act.ginv(qd_h)
+            p_d_h = act.ginv(q_h) if cfg.position_observation == 'ginv' else q_h
+            # the net input's part that is neither state nor torque (taps, input offset)
+            held = np.zeros(n) if free is None else np.array(free, dtype=float)
+            if scales is not None:
+                held = held - B.T @ (scales.u_offset / scales.u_scale)
         if scales is not None:
             # B^T u_s = (B / s_u)^T u - B^T (o_u / s_u): solve for u in the user's units
             r = r + B.T @ (scales.u_offset / scales.u_scale)
@@ -664,7 +685,13 @@ class LoqController:
             # R_eff = diag(R_j (B Q B^T)_jj)
             R = np.diag(np.asarray(cfg.R) * np.diag(B @ self.Q @ B.T))
         with np.errstate(all='ignore'):
-            if any(cfg.increment_weight):
+            if cfg.horizon > 1:
+                # min J_N over the plan U_0..U_{N-1}; U_0 is sent (horizon_law.py)
+                S = increment_weight(cfg.increment_weight, B, self.Q)
+                u_loq = horizon_control(
+                    A, B, held, ydot, Y_next, v_d_h, p_d_h, self._rho_matrix, self.Q, R, S,
+                    self._u_prev, cfg.Ts, act, cfg.position_observation, first=C.T @ E_m)
+            elif any(cfg.increment_weight):
                 # min J + ||U - U(k-1)||_S^2,  S = diag(s_j (B Q B^T)_jj)
                 S = increment_weight(cfg.increment_weight, B, self.Q)
                 u_loq = loq_control_smooth(B, self.Q, R, S, r, self._u_prev)

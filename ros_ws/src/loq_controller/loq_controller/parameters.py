@@ -65,6 +65,9 @@ CONFIG_PARAMETERS = (
     _spec('velocity_observer_gain', 'double', 'K of the observer on the identifier\'s '
           'one-step prediction that replaces ydot(k) and E_o(k) in the law (smooth_law.py); '
           '1 = the measured velocity (thesis)', low=0, high=1, low_open=True),
+    _spec('horizon', 'int', 'N: the law minimises the cost of the next N samples with the '
+          'torque-change weight increment_weight over a plan of N torques and sends the first '
+          '(horizon_law.py); 1 = one sample (thesis)', low=1, high=100),
     _spec('pd_kp', 'double_array', 'PD proportional gains [N m/rad] (mode pd; the safe law '
           'with safe_law fixed); tuned per arm', **NON_NEGATIVE),
     _spec('pd_kd', 'double_array', 'PD derivative gains [N m s/rad] (mode pd; the safe law '

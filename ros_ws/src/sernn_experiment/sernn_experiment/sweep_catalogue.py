@@ -110,6 +110,14 @@ CHATTER = {
     'loq_default+actuator+pd_soft3': dict(PD_SOFT_J3, preset='default', _sim=ACTUATOR),
     'loq_previous+actuator+pd_soft3': dict(PD_SOFT_J3, preset='default',
                                            velocity_observer_gain=1.0, _sim=ACTUATOR),
+    # the LOQ cost over 10 samples with a torque-change weight (horizon_law.py), on weights
+    # low-passed over 50 ms; and each part alone
+    'loq_horizon': {'preset': 'default', 'horizon': 10, 'increment_weight': 0.1,
+                    'weight_filter_time': 0.05},
+    'loq_horizon-weight_filter': {'preset': 'default', 'horizon': 10, 'increment_weight': 0.1},
+    'loq_horizon+actuator+pd_soft3': dict(PD_SOFT_J3, preset='default', horizon=10,
+                                          increment_weight=0.1, weight_filter_time=0.05,
+                                          _sim=ACTUATOR),
     'pd+actuator': {'preset': 'default', 'mode': 'pd', '_sim': ACTUATOR},
     'pd_soft3+actuator': dict(PD_SOFT_J3, preset='default', mode='pd', _sim=ACTUATOR),
     'computed_torque+actuator': {'preset': 'default', 'mode': 'computed_torque',
