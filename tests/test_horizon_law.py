@@ -97,3 +97,20 @@ def test_horizon_is_validated_and_the_thesis_keeps_one_sample():
     assert ControllerConfig().horizon == 1
     with pytest.raises(ValueError, match='horizon'):
         ControllerConfig(horizon=0)
+
+
+def test_the_horizon_spreads_the_torque_changes_in_the_closed_loop():
+    """Thesis 7.4.2 (noise, payload), in process, seed 1, both on weights low-passed over
+    50 ms: the plan over 10 samples with the torque-change weight changes the torque of
+    joints 2 and 3 less per sample than the one-sample law (seed 1: 20 / 1.0 against
+    31 / 1.6 N m; sweep medians in docs/results/chatter.md) and stays bounded."""
+    from sernn_experiment.closed_loop import run_scenario
+    filtered = {'weight_filter_time': 0.05}
+    one = run_scenario('thesis_7_4_2', seed=1, duration=10, controller=filtered).metrics
+    plan = run_scenario('thesis_7_4_2', seed=1, duration=10,
+                        controller=dict(filtered, horizon=10, increment_weight=0.1)).metrics
+    assert not one['diverged'] and not plan['diverged']
+    for j in (2, 3):
+        assert plan[f'du_rms_j{j}'] < 0.8 * one[f'du_rms_j{j}']
+        assert plan[f'power_above_j{j}'] < one[f'power_above_j{j}']
+    assert plan['rms_true_position'] < 1.5 * one['rms_true_position']

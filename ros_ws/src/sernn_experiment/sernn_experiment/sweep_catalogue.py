@@ -83,6 +83,14 @@ ABLATIONS = {
                             'position_source': 'measured', '_sim': ENCODERS},
     # the same with the probe's first estimator (each probe against the next velocity change,
     # stopped once significant, ramp 2x per sample): docs/results/arms.md's first round
+    # issue 17: the probed start-up with the weights low-passed over 50 ms / and the
+    # horizon law (horizon_law.py)
+    'loq_probed+weight_filter': {'preset': 'default', 'startup_law': 'probed',
+                                 'dither_amplitude': 0.0, 'dither_velocity': 0.005,
+                                 'pd_kp': 0.0, 'pd_kd': 0.0, 'weight_filter_time': 0.05},
+    'loq_probed+horizon': {'preset': 'default', 'startup_law': 'probed', 'dither_amplitude': 0.0,
+                           'dither_velocity': 0.005, 'pd_kp': 0.0, 'pd_kd': 0.0,
+                           'weight_filter_time': 0.05, 'horizon': 10, 'increment_weight': 0.1},
     'loq_probed_one_step': {'preset': 'default', 'startup_law': 'probed', 'dither_amplitude': 0.0,
                             'dither_velocity': 0.005, 'pd_kp': 0.0, 'pd_kd': 0.0,
                             'probe_estimator': 'one_step', 'probe_precision': 1.0,
