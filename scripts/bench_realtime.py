@@ -25,6 +25,7 @@ deadlines and the commands that used the previous sample's snapshot.
 """
 
 import argparse
+import contextlib
 import json
 import subprocess
 import sys
@@ -71,7 +72,7 @@ def main():
         [sys.executable, '-c', 'while 1: pass'])
     rows = []
     try:
-        with tempfile.TemporaryDirectory() as tmp:
+        with contextlib.suppress(KeyboardInterrupt), tempfile.TemporaryDirectory() as tmp:
             for seed in range(args.first_seed, args.first_seed + args.runs):
                 lockstep = run_in_process(variant(args.lockstep, seed)).metrics
                 delayed = run_in_process(variant(
@@ -86,7 +87,11 @@ def main():
             hog.kill()
             hog.wait()
     print()
+    if len(rows) < args.runs * len(waits):
+        print(f'interrupted after {len(rows)} of {args.runs * len(waits)} runs')
     for wait in waits:
+        if not any(r['snapshot_wait'] == wait for r in rows):
+            continue
         _summary([r for r in rows if r['snapshot_wait'] == wait], wait, args.sample_time)
     if args.json:
         Path(args.json).write_text(json.dumps(rows, indent=1))
