@@ -14,9 +14,8 @@ ACT = Activation(1.0, 3.0)
 TS = 0.01
 
 
-def _problem(seed, N):
+def _problem(seed, N, P=3):
     rng = np.random.default_rng(seed)
-    P = 3
     return dict(
         A=np.eye(P) + 0.1 * rng.standard_normal((P, P)),
         B=rng.standard_normal((P, P)),
@@ -28,7 +27,8 @@ def _problem(seed, N):
         p_d=0.2 * rng.standard_normal((N, P)),
         u_prev=rng.standard_normal(P),
         free=0.05 * rng.standard_normal(P),
-        rho=np.diag([20.0, 10.0, 5.0]), Q=np.diag([1.0, 2.0, 0.5]), R=np.diag([1e-6, 0, 1e-5]))
+        rho=np.diag(rng.uniform(5.0, 20.0, P)), Q=np.diag(rng.uniform(0.5, 2.0, P)),
+        R=np.diag(rng.uniform(0.0, 1e-5, P)))
 
 
 @pytest.mark.parametrize('s', [0.0, 0.7])
@@ -57,7 +57,7 @@ def test_without_a_torque_change_weight_the_horizon_gives_the_dead_beat_torque()
 
 def _cost(plan, p, S, N, observation):
     """J_N by stepping the linearised model (the module docstring), independently."""
-    U = plan.reshape(N, 3)
+    U = plan.reshape(N, len(p['u_prev']))
     v0 = ACT.ginv(p['x0'])
     D = ACT.g_prime(v0)
     if observation == 'ginv':
@@ -78,18 +78,19 @@ def _cost(plan, p, S, N, observation):
     return J
 
 
-@pytest.mark.parametrize('observation', ['linear', 'ginv'])
-def test_the_first_torque_is_that_of_the_plan_minimising_the_horizon_cost(observation):
+@pytest.mark.parametrize('observation, joints', [('linear', 3), ('ginv', 3), ('ginv', 2),
+                                                 ('ginv', 7)])
+def test_the_first_torque_is_that_of_the_plan_minimising_the_horizon_cost(observation, joints):
     from scipy.optimize import minimize
     N = 4
-    p = _problem(3, N)
-    S = increment_weight([1.0, 0.3, 2.0], p['B'], p['Q'])
+    p = _problem(3, N, joints)
+    S = increment_weight(np.linspace(0.3, 2.0, joints), p['B'], p['Q'])
     u = horizon_control(p['A'], p['B'], p['free'], p['x0'], p['Y1'], p['v_d'], p['p_d'],
                         p['rho'], p['Q'], p['R'], S, p['u_prev'], TS, ACT, observation,
                         first=p['C'].T @ p['E'])
-    best = minimize(_cost, np.zeros(3 * N), args=(p, S, N, observation), method='BFGS',
+    best = minimize(_cost, np.zeros(joints * N), args=(p, S, N, observation), method='BFGS',
                     options={'gtol': 1e-10})
-    np.testing.assert_allclose(u, best.x[:3], rtol=1e-5, atol=1e-5)
+    np.testing.assert_allclose(u, best.x[:joints], rtol=1e-5, atol=1e-5)
 
 
 def test_horizon_is_validated_and_the_thesis_keeps_one_sample():
