@@ -167,6 +167,9 @@ class PumaSimNode(Node):
         self._published_wall = None       # wall time state k was (last) published
         self.safe_stops = 0
         self._state = 'waiting'
+        # realtime: u(0) is due at the first tick; until it is applied, a late or missing
+        # first command counts as a missed deadline (the start-up brakes are not a safe stop)
+        self._first_command_due = True
         self._started = False
         self._start_wall = time.monotonic()
         self._rate_mark = (self._start_wall, 0)
@@ -355,8 +358,9 @@ class PumaSimNode(Node):
                      or now - self._last_command_wall
                      > self.config.command_timeout / self.config.speed_factor)
         delay = self.config.command_delay
+        counting = (not timed_out and self._state == 'running') or self._first_command_due
         if delay == 0:
-            self.latch.latch(self.sim.k, running=not timed_out and self._state == 'running')
+            self.latch.latch(self.sim.k, running=counting)
         if timed_out or self.latch.applied_sample is None:
             if timed_out and self._state == 'running':
                 self.safe_stops += 1
@@ -373,10 +377,12 @@ class PumaSimNode(Node):
             if self._state != 'running':
                 self.get_logger().info('commands arriving: running')
             self._state = 'running'
+            self._first_command_due = False
             self.sim.step(self.latch.applied)
         self._after_step()
         if delay == 1:
-            self.latch.latch(self.sim.k - 1, running=not timed_out and self._state == 'running')
+            counting = (not timed_out and self._state == 'running') or self._first_command_due
+            self.latch.latch(self.sim.k - 1, running=counting)
 
     def _after_step(self):
         self._publish_state()
