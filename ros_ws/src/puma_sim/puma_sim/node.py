@@ -358,9 +358,8 @@ class PumaSimNode(Node):
                      or now - self._last_command_wall
                      > self.config.command_timeout / self.config.speed_factor)
         delay = self.config.command_delay
-        counting = (not timed_out and self._state == 'running') or self._first_command_due
         if delay == 0:
-            self.latch.latch(self.sim.k, running=counting)
+            self.latch.latch(self.sim.k, running=self._deadlines_count(timed_out))
         if timed_out or self.latch.applied_sample is None:
             if timed_out and self._state == 'running':
                 self.safe_stops += 1
@@ -381,8 +380,12 @@ class PumaSimNode(Node):
             self.sim.step(self.latch.applied)
         self._after_step()
         if delay == 1:
-            counting = (not timed_out and self._state == 'running') or self._first_command_due
-            self.latch.latch(self.sim.k - 1, running=counting)
+            self.latch.latch(self.sim.k - 1, running=self._deadlines_count(timed_out))
+
+    def _deadlines_count(self, timed_out):
+        """Whether the latch counts a missing command now: while running, and before
+        the first command has acted (its tick is a deadline too)."""
+        return (not timed_out and self._state == 'running') or self._first_command_due
 
     def _after_step(self):
         self._publish_state()
