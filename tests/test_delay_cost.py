@@ -1,0 +1,46 @@
+"""sernn_experiment.delay_cost (scripts/bench_delay.py): the runs and arithmetic of its table."""
+
+import math
+
+import pytest
+
+from sernn_experiment.delay_cost import _controller, delay_cost_run, delay_cost_tasks, summarise
+
+
+def test_laws_take_their_gains_from_the_scenarios():
+    # the lockstep scenario's PD (the controller's defaults) and the retuned joint 3 only
+    assert _controller('pd_lockstep_gains', 'thesis_7_4_2') == {
+        'mode': 'pd', 'pd_kp': [3000.0, 6000.0, 300.0], 'pd_kd': [100.0, 200.0, 3.0]}
+    assert _controller('pd_retuned', 'thesis_7_4_2') == {
+        'mode': 'pd', 'pd_kp': [3000.0, 6000.0, 100.0], 'pd_kd': [100.0, 200.0, 1.0]}
+    tasks = delay_cost_tasks(['pd'], [1, 2], duration=2.0)
+    assert [t[0] for t in tasks] == ['reference', 'reference'] + ['pd'] * 4
+    assert {(t[2], t[4]) for t in tasks if t[0] == 'reference'} == {('thesis_7_4_2', 0)}
+    assert [(t[3], t[4]) for t in tasks if t[0] == 'pd'] == [(1, 0), (1, 1), (2, 0), (2, 1)]
+    assert all(t[2] == 'thesis_7_4_2_realtime' for t in tasks if t[0] == 'pd')
+
+
+def test_one_sample_delay_breaks_the_lockstep_tuned_pd_but_not_computed_torque():
+    # joint 3's kd 3 (one sample's velocity error about removed per sample) is
+    # stable at once and unstable one sample late; computed torque's model
+    # predicts the state the command meets, so it loses little
+    tasks = delay_cost_tasks(['pd_lockstep_gains', 'computed_torque'], [1], duration=2.0)
+    pd, ct = summarise([delay_cost_run(task) for task in tasks])
+    assert (pd['diverged_lockstep'], pd['diverged_delayed']) == (0, 1)
+    assert math.isinf(pd['own_median'])
+    assert (ct['diverged_lockstep'], ct['diverged_delayed']) == (0, 0)
+    assert 1.0 < ct['own_median'] < 1.3
+
+
+def test_summarise_ratios_per_seed_and_a_diverged_run_as_inf():
+    def m(rms, diverged=False, fallbacks=None):
+        return {'rms_true_position': rms, 'diverged': diverged, 'fallbacks': fallbacks}
+    results = [('reference', 1, 0, m(0.02)), ('reference', 2, 0, m(0.04)),
+               ('loq', 1, 0, m(0.03)), ('loq', 1, 1, m(0.06, fallbacks=2)),
+               ('loq', 2, 0, m(0.04)), ('loq', 2, 1, m(0.5, diverged=True, fallbacks=1))]
+    row, = summarise(results)
+    assert row['own'] == [pytest.approx(2.0), math.inf]
+    assert row['reference'] == [pytest.approx(3.0), math.inf]
+    assert row['rms_lockstep'] == pytest.approx(0.035)
+    assert (row['within_1_5'], row['diverged_lockstep'], row['diverged_delayed']) == (0, 0, 1)
+    assert row['fallbacks_delayed'] == [2, 1]
