@@ -133,6 +133,10 @@ def test_predict_computes_the_command_for_the_next_sample():
     Y2 = Y1 + 0.5 * Ts * (0.5 + 0.5)         # positions_ahead with ydot_hat = 0.5
     assert u_ahead == pytest.approx(10.0 * (q_d2[0] - Y2) + 1.0 * (qd_d2[0] - 0.5))
     assert ahead.last['Y'][0] == pytest.approx(Y1)          # the estimate stays measured
+    # the diagnostics' reference is sample 1's (the tracking metrics compare q(1) with
+    # it), the law's sample 2's
+    assert ahead.last['q_d'][0] == q_d[0] and ahead.last['qd_d'][0] == qd_d[0]
+    assert ahead.last['q_d_ahead'][0] == q_d2[0] and ahead.last['qd_d_ahead'][0] == qd_d2[0]
 
 
 def test_auto_is_none_in_the_core_and_the_lockstep_loop_is_unchanged():

@@ -353,7 +353,10 @@ class LoqController:
         The controller's integrated position Y(k) [rad].
     last : dict
         Diagnostics of the last :meth:`compute`: ``u_loq``, ``u_safe``,
-        ``alpha``, ``phase``, ``q_d``, ``qd_d``, ``rate_limited``, ...
+        ``alpha``, ``phase``, ``q_d``, ``qd_d`` (the reference of sample k,
+        also with ``delay_compensation: predict``, whose law uses the one of
+        k+1: ``q_d_ahead``, ``qd_d_ahead``, with ``Y_ahead``, ``ydot_ahead``),
+        ``rate_limited``, ...
     """
 
     def __init__(self, config, reference, model=None):
@@ -484,7 +487,11 @@ class LoqController:
         u_safe = self.pd.compute(q_d, qd_d, Y, ydot)
         info = {'k': k, 'q_d': q_d, 'qd_d': qd_d, 'Y': Y_measured.copy(), 'u_safe': u_safe}
         if ahead:
-            info.update(Y_ahead=Y.copy(), ydot_ahead=ydot.copy())
+            # the law's reference is that of k+1; the diagnostics keep sample k's (a
+            # tracking error of Y(k) or q(k) against reference(k+1) is one sample off)
+            q_d_k, qd_d_k = self.reference(k * cfg.Ts)
+            info.update(q_d=q_d_k, qd_d=qd_d_k, q_d_ahead=q_d, qd_d_ahead=qd_d,
+                        Y_ahead=Y.copy(), ydot_ahead=ydot.copy())
 
         if cfg.mode == 'pd':
             u = u_safe
