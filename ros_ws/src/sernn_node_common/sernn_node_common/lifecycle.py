@@ -27,6 +27,7 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.signals import SignalHandlerOptions
 
 from .executor import make_executor
+from .memory_lock import LOCK_ENV, lock_memory, lock_requested
 from .parameter_table import ParameterError
 from .ros_parameters import NodeParameterError
 
@@ -53,6 +54,15 @@ class PublicationCounter:
                           stream, indent=1)
 
 
+def _lock_requested(name):
+    """``SERNN_LOCK_MEMORY`` (:mod:`.memory_lock`); a bad value ends the node as a bad
+    parameter does."""
+    try:
+        return lock_requested()
+    except ValueError as error:
+        exit_on_parameter_error(name, str(error))
+
+
 def exit_on_parameter_error(logger_name, error):
     """Print ``error`` as one fatal log line and leave with exit code 2."""
     print(f'[FATAL] [{logger_name}]: {error}', file=sys.stderr, flush=True)
@@ -77,6 +87,10 @@ def spin_node(node_class, name, args=None):
     executor = make_executor()
     try:
         node = node_class()
+        if _lock_requested(name):
+            failure = lock_memory()     # after the node is built: its code is loaded
+            if failure:
+                node.get_logger().warning(f'{LOCK_ENV}=1: {failure}; running unlocked')
         executor.add_node(node)
         done = getattr(node, 'done', None)
         while not stop and rclpy.ok() and not (done is not None and done.done()):
