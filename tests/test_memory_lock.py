@@ -70,3 +70,14 @@ def test_a_bad_value_stops_the_node_with_a_message(ros_domain):
     assert bad.returncode == 2
     assert "SERNN_LOCK_MEMORY = 'yes' is not allowed" in bad.stderr
     assert 'Traceback' not in bad.stderr
+
+
+def test_the_runner_locks_a_realtime_runs_processes_unless_told_otherwise():
+    from sernn_experiment.runner import node_environment
+    from sernn_experiment.scenario import load_scenario
+    realtime, lockstep = load_scenario('thesis_7_4_2_realtime'), load_scenario('thesis_7_4_2')
+    env = node_environment(realtime, 42, environ={})
+    assert (env[LOCK_ENV], env['ROS_DOMAIN_ID'], env['ROS_AUTOMATIC_DISCOVERY_RANGE']) == \
+        ('1', '42', 'LOCALHOST')
+    assert LOCK_ENV not in node_environment(lockstep, 42, environ={})
+    assert node_environment(realtime, 42, environ={LOCK_ENV: '0'})[LOCK_ENV] == '0'

@@ -5,7 +5,8 @@ separate processes in the ROS domain ``ROS_DOMAIN_ID`` names when
 it is set (so that ``ros2 topic echo`` or a plotter can watch the run live;
 :func:`experiment_domain`), else in a free domain of their own (the
 scenario's ``sim.mode``: lockstep unless it says realtime; the console says
-which); shows progress
+which; a realtime run's processes get ``SERNN_LOCK_MEMORY=1`` unless the
+environment sets it, :mod:`sernn_node_common.memory_lock`); shows progress
 (sim time, rate) while the sim runs the scenario's duration, stops
 everything cleanly (controller and identifier first, the recorder last, so
 that it takes every message), then writes the experiment folder::
@@ -52,6 +53,7 @@ from sernn_experiment.node_params import EXPERIMENT_TOPICS, write_node_params
 from sernn_experiment.realtime_timing import realtime_timing, timing_lines
 from sernn_experiment.scenario import check_name, load_scenario
 from sernn_ident import strict_json
+from sernn_node_common.memory_lock import LOCK_ENV
 
 #: The file that marks a folder as made by the runner (``--force`` replaces only those).
 RUN_MARKER = '.sernn-experiment-run'
@@ -304,6 +306,19 @@ def experiment_domain(environ=None):
         yield domain, 'a private domain; set ROS_DOMAIN_ID to watch the run live'
 
 
+def node_environment(scenario, domain, environ=None):
+    """The environment of a run's processes: ``environ`` (default ``os.environ``) with
+    the run's ``ROS_DOMAIN_ID``, discovery on this host only, unbuffered output, and
+    for a realtime scenario ``SERNN_LOCK_MEMORY=1`` unless ``environ`` sets it
+    (:mod:`sernn_node_common.memory_lock`: fewer missed deadlines under page reclaim).
+    """
+    env = dict(os.environ if environ is None else environ, ROS_DOMAIN_ID=str(domain),
+               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', PYTHONUNBUFFERED='1')
+    if scenario.sim.get('mode') == 'realtime':
+        env.setdefault(LOCK_ENV, '1')
+    return env
+
+
 def run_experiment(scenario, out, force=False, stream=sys.stdout, node_parameters=None):
     """Run ``scenario`` (a Scenario, name or path) over DDS into folder ``out``.
 
@@ -324,8 +339,7 @@ def run_experiment(scenario, out, force=False, stream=sys.stdout, node_parameter
                               statistics_dir=out / 'statistics', overrides=node_parameters)
     processes = []
     with experiment_domain() as (domain, origin):
-        env = dict(os.environ, ROS_DOMAIN_ID=str(domain),
-                   ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', PYTHONUNBUFFERED='1')
+        env = node_environment(scenario, domain)
         say(f'[experiment] {scenario.name}: seed {scenario.seed}, {scenario.duration} s, '
             f'ROS_DOMAIN_ID {domain} ({origin}), output {out}')
         progress = None
