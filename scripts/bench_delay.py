@@ -55,11 +55,8 @@ def main():
             extra[name] = json.loads(text)
         except json.JSONDecodeError as error:
             parser.error(f'--law {name}: not JSON ({error})')
-    tasks = delay_cost_tasks(laws, args.seeds, args.scenario, args.lockstep, args.duration)
-    for name, changes in extra.items():
-        tasks += [
-            (name, changes, args.scenario, seed, delay, args.duration)
-            for seed in args.seeds for delay in (0, 1)]
+    tasks = delay_cost_tasks(laws, args.seeds, args.scenario, args.lockstep, args.duration,
+                             extra)
     print(f'{len(tasks)} runs of {args.duration:g} s on {sweep_engine.describe(args)}',
           file=sys.stderr, flush=True)
     rows = summarise(sweep_engine.map_tasks(delay_cost_run, tasks, args,

@@ -18,6 +18,9 @@ def test_laws_take_their_gains_from_the_scenarios():
     assert {(t[2], t[4]) for t in tasks if t[0] == 'reference'} == {('thesis_7_4_2', 0)}
     assert [(t[3], t[4]) for t in tasks if t[0] == 'pd'] == [(1, 0), (1, 1), (2, 0), (2, 1)]
     assert all(t[2] == 'thesis_7_4_2_realtime' for t in tasks if t[0] == 'pd')
+    extra = delay_cost_tasks([], [1], duration=2.0, extra={'soft': {'mode': 'pd', 'R': [1.0]}})
+    assert [(t[0], t[1], t[4]) for t in extra[1:]] == [
+        ('soft', {'mode': 'pd', 'R': [1.0]}, 0), ('soft', {'mode': 'pd', 'R': [1.0]}, 1)]
 
 
 def test_one_sample_delay_breaks_the_lockstep_tuned_pd_but_not_computed_torque():

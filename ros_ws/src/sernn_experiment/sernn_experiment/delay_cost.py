@@ -54,11 +54,14 @@ def _controller(law, lockstep):
 
 
 def delay_cost_tasks(laws, seeds, scenario='thesis_7_4_2_realtime', lockstep='thesis_7_4_2',
-                     duration=10.0):
-    """The runs of the table: one reference per seed, then lockstep and delayed per law."""
+                     duration=10.0, extra=None):
+    """The runs of the table: one reference per seed, then lockstep and delayed per law.
+
+    ``laws``: names of :data:`LAWS`; ``extra``: more laws, name -> controller changes.
+    """
     tasks = [('reference', None, lockstep, seed, 0, duration) for seed in seeds]
-    for name in laws:
-        controller = _controller(name, lockstep)
+    for name, law in [(name, name) for name in laws] + list((extra or {}).items()):
+        controller = _controller(law, lockstep)
         tasks += [(name, controller, scenario, seed, delay, duration)
                   for seed in seeds for delay in (0, 1)]
     return tasks
