@@ -17,6 +17,12 @@ import numpy as np
 class PDController:
     """``tau = Kp (q_d - Y) + Kd (qd_d - ydot) + Ki sum(q_d - Y) Ts``.
 
+    With ``position_torque_bound`` the proportional term is clipped,
+    ``clip(Kp e, -b, b)``: beyond ``|e| = b / Kp`` the law approaches the
+    reference at the speed where the damping balances ``b`` instead of
+    demanding ``Kp e`` (a bang-bang law at a torque limit; behind an actuator's
+    rate limit it cycles, docs/results/chatter.md).
+
     Parameters
     ----------
     kp, kd, ki : array_like, shape (P,)
@@ -25,15 +31,19 @@ class PDController:
         Sampling period [s] (integral term).
     integral_limit : float
         Bound on |Ki * integral| per joint [N m] (anti wind-up).
+    position_torque_bound : array_like, shape (P,), optional
+        b: bound on |Kp e| per joint [N m]; None = none.
     """
 
-    def __init__(self, kp, kd, ki, Ts, integral_limit=50.0):
+    def __init__(self, kp, kd, ki, Ts, integral_limit=50.0, position_torque_bound=None):
         self.kp = np.asarray(kp, dtype=float)
         self.kd = np.asarray(kd, dtype=float)
         self.ki = np.asarray(ki, dtype=float)
         self.Ts = float(Ts)
         self.integral_limit = float(integral_limit)
         self.integral = np.zeros_like(self.kp)
+        self.position_torque_bound = (None if position_torque_bound is None
+                                      else np.asarray(position_torque_bound, dtype=float))
 
     def reset(self):
         """Clear the integral state."""
@@ -61,8 +71,12 @@ class PDController:
         bound = np.divide(self.integral_limit, self.ki, out=np.full(self.ki.shape, np.inf),
                           where=self.ki > 0)
         self.integral = np.minimum(np.maximum(self.integral, -bound), bound)
+        p_term = self.kp * e
+        if self.position_torque_bound is not None:
+            # |Kp e| <= b
+            p_term = np.clip(p_term, -self.position_torque_bound, self.position_torque_bound)
         # tau = Kp e + Kd (qd_d - ydot) + Ki I
-        return self.kp * e + self.kd * (qd_d - ydot) + self.ki * self.integral
+        return p_term + self.kd * (qd_d - ydot) + self.ki * self.integral
 
 
 class ComputedTorqueController:

@@ -47,8 +47,10 @@ PER_RUN = ('q0', 'torque_limit', 'Q', 'R', 'rho', 'pd_kp', 'pd_kd', 'pd_ki', 'di
 
 #: mode -> {option: allowed values}: what the batched controller implements.
 REQUIRED = {
-    'pd': {'delay_compensation': ('none', 'auto')},
-    'loq': {'delay_compensation': ('none', 'auto'),
+    'pd': {'delay_compensation': ('none', 'auto'), 'safe_position_torque': (0.0,),
+           'safe_rejoin_bandwidth': (0.0,)},
+    'loq': {'delay_compensation': ('none', 'auto'), 'safe_position_torque': (0.0,),
+            'safe_rejoin_bandwidth': (0.0,),
             'safe_law': ('fixed',), 'startup_law': ('fixed',), 'horizon': (1,)},
 }
 #: per-joint options that must be all zero (loq).

@@ -28,10 +28,11 @@ from .derived_gains import (StartupProbe, TrustedInertia, dither_sigma, effectiv
 from .delay_compensation import OneSampleAhead, delayed_ahead, positions_ahead
 from .parameters import CONFIG_PARAMETERS
 from .position_estimate import PositionIntegrator
+from .rejoin import RejoinReference
 from .horizon_law import horizon_control
 from .smooth_law import (IdentifierObserver, approach_target, increment_weight,
                          loq_control_smooth)
-from .startup import LOQ, STARTUP, Supervisor
+from .startup import FALLBACK, LOQ, STARTUP, Supervisor
 
 _RUNTIME = ('Q', 'R', 'rho')
 
@@ -108,6 +109,13 @@ class ControllerConfig:
         ``ki = safe_integral_gain kp / Ts`` (:mod:`.derived_gains`), with m
         at most ``pd_kd Ts / safe_velocity_gain`` (the start-up PD's own
         inertia scale).
+    safe_position_torque : float
+        b: the safe law's (and mode ``pd``'s) proportional term is clipped to
+        ``b torque_limit`` (:class:`.baselines.PDController`); 0 = unbounded.
+    safe_rejoin_bandwidth : float
+        f [Hz]: the safe law tracks a critically damped path from the arm's
+        state to the reference, started when it takes over (the first
+        sample, each fallback; :mod:`.rejoin`); 0 = the reference itself.
     safe_velocity_gain, safe_position_gain, safe_integral_gain : list of float
         kappa_d, kappa_p, kappa_i of the derived safe law: fractions of a
         velocity error removed, of a position error turned into a velocity
@@ -228,6 +236,8 @@ class ControllerConfig:
     ct_kp: list = dataclasses.field(default_factory=lambda: [400.0])
     ct_kd: list = dataclasses.field(default_factory=lambda: [40.0])
     safe_law: str = 'fixed'
+    safe_rejoin_bandwidth: float = 0.0
+    safe_position_torque: float = 0.0
     safe_velocity_gain: list = dataclasses.field(default_factory=lambda: [0.45])
     safe_position_gain: list = dataclasses.field(default_factory=lambda: [0.3])
     safe_integral_gain: list = dataclasses.field(default_factory=lambda: [0.05])
@@ -369,7 +379,12 @@ class LoqController:
                              '(model=sim.model)')
         self.activation = Activation(cfg.activation_a, cfg.activation_b, cfg.clip_eps)
         self.integrator = PositionIntegrator(cfg.q0, cfg.Ts)
-        self.pd = PDController(cfg.pd_kp, cfg.pd_kd, cfg.pd_ki, cfg.Ts, cfg.pd_integral_limit)
+        self.pd = PDController(
+            cfg.pd_kp, cfg.pd_kd, cfg.pd_ki, cfg.Ts, cfg.pd_integral_limit,
+            position_torque_bound=(cfg.safe_position_torque * np.asarray(cfg.torque_limit)
+                                   if cfg.safe_position_torque > 0.0 else None))
+        self.rejoin = (RejoinReference(cfg.safe_rejoin_bandwidth, cfg.Ts)
+                       if cfg.safe_rejoin_bandwidth > 0.0 else None)
         self.ct = (ComputedTorqueController(model, cfg.ct_kp, cfg.ct_kd)
                    if model is not None else None)
         self.supervisor = Supervisor(cfg)
@@ -484,8 +499,7 @@ class LoqController:
                 # Y_d(k+i), ydot_d(k+i), i = 1..N (horizon_law.py)
                 self._horizon_reference = np.array(
                     [self.reference(t + i * cfg.Ts) for i in range(1, cfg.horizon + 1)])
-        u_safe = self.pd.compute(q_d, qd_d, Y, ydot)
-        info = {'k': k, 'q_d': q_d, 'qd_d': qd_d, 'Y': Y_measured.copy(), 'u_safe': u_safe}
+        info = {'k': k, 'q_d': q_d, 'qd_d': qd_d, 'Y': Y_measured.copy()}
         if ahead:
             # the law's reference is that of k+1; the diagnostics keep sample k's (a
             # tracking error of Y(k) or q(k) against reference(k+1) is one sample off)
@@ -494,7 +508,7 @@ class LoqController:
                         Y_ahead=Y.copy(), ydot_ahead=ydot.copy())
 
         if cfg.mode == 'pd':
-            u = u_safe
+            u = u_safe = self._safe(k == 0, q_d, qd_d, qd_d_next, Y, ydot, info)
             info.update(phase='pd', alpha=0.0)
         elif cfg.mode == 'computed_torque':
             # qdd_d(k) ~= (qd_d(k+1) - qd_d(k)) / Ts
@@ -504,8 +518,12 @@ class LoqController:
         else:
             u_loq, E_o = self._loq(ydot, snapshot, qd_d_next, Y_next, q_d_next, ahead)
             info['u_loq'] = u_loq
+            fallbacks = self.supervisor.fallback_count
             alpha = self.supervisor.step(t, E_o, u_loq, Y - q_d)
             info.update(phase=self.supervisor.phase, alpha=alpha)
+            # the safe law takes over at the first sample and at each fallback
+            u_safe = self._safe(k == 0 or self.supervisor.fallback_count > fallbacks,
+                                q_d, qd_d, qd_d_next, Y, ydot, info)
             if not cfg.startup and not cfg.supervisor:
                 alpha = 1.0
             if alpha <= 0.0 or not np.isfinite(u_loq).all():
@@ -526,6 +544,24 @@ class LoqController:
         info['u'] = u
         self.last = info
         return u
+
+    def _safe(self, takes_over, q_d, qd_d, qd_d_next, Y, ydot, info):
+        """The safe law's torque (PD) on the reference, or on the rejoin path
+        (:mod:`.rejoin`) restarted at the arm's state when the safe law ``takes_over``."""
+        if self.rejoin is not None:
+            if takes_over:
+                # bumpless: the path starts where the PD's torque is the last command,
+                # Kp (q_r - Y) = U(k-1) with v_r = ydot (a PD that holds gravity does so
+                # by its position error; a path started at Y would drop that torque)
+                with np.errstate(divide='ignore', invalid='ignore'):
+                    offset = np.where(self.pd.kp > 0, self._u_prev / self.pd.kp, 0.0)
+                self.rejoin.start(Y + offset, ydot)
+            # qdd_d(k) ~= (qd_d(k+1) - qd_d(k)) / Ts
+            q_d, qd_d = self.rejoin.step(q_d, qd_d, (qd_d_next - qd_d) / self.cfg.Ts)
+            info.update(q_rejoin=q_d, qd_rejoin=qd_d)
+        u_safe = self.pd.compute(q_d, qd_d, Y, ydot)
+        info['u_safe'] = u_safe
+        return u_safe
 
     def _identify_inertia(self, ydot, snapshot):
         """The inertia m (the start-up probe's, or the trusted one of the snapshot's B)

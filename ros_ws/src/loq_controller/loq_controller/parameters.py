@@ -78,6 +78,11 @@ CONFIG_PARAMETERS = (
           '(kd = safe_velocity_gain m / Ts, kp = safe_position_gain kd / Ts, ki = '
           'safe_integral_gain kp / Ts, m = Ts / |G_jj| at most pd_kd Ts / safe_velocity_gain)',
           choices=('fixed', 'identified')),
+    _spec('safe_rejoin_bandwidth', 'double', 'f [Hz]: the safe law tracks a critically '
+          'damped path from the arm\'s state to the reference, started when it takes over (first '
+          'sample, each fallback); 0 = the reference itself', low=0, high=10),
+    _spec('safe_position_torque', 'double', 'bound of the safe law\'s (and mode pd\'s) '
+          'proportional term |kp e|, fraction of torque_limit; 0 = none', low=0, high=1),
     _spec('startup_law', 'string', 'fixed: the start-up law is the safe law\'s PD; probed: a '
           'probe sized from the torque limits measures each joint\'s input gain and sets the '
           'start-up (and safe) PD gains', choices=('fixed', 'probed')),

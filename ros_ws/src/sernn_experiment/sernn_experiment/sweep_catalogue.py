@@ -19,11 +19,12 @@ entry here.
   simulator's actuator model on (:data:`ACTUATOR`, 20 Hz, rate limit from the
   joint limits) and the smooth-law options one at a time;
 * :data:`TAPS`: the LOQ law on identifiers with tapped input delays, with and
-  without the actuator model (its lag alone, its rate limit alone).
+  without the actuator model (its lag alone, its rate limit alone);
+* :data:`SAFE`: the safe law that holds behind the actuator's rate limit.
 """
 
 __all__ = ['ABLATIONS', 'ACTUATOR', 'ACTUATOR_LAG', 'ACTUATOR_RATE', 'ALL_CONTROLLERS', 'CHATTER',
-           'CONDITIONS', 'CONTROLLERS', 'ENCODERS', 'REFERENCES', 'TAPS']
+           'CONDITIONS', 'CONTROLLERS', 'ENCODERS', 'REFERENCES', 'SAFE', 'TAPS']
 
 REFERENCES = ('thesis_7_4_1', 'thesis_7_4_2', 'ref_min_jerk', 'ref_smoothed_steps', 'ref_mixed')
 CONDITIONS = {'7.4.1': 'thesis_7_4_1', '7.4.2': 'thesis_7_4_2'}
@@ -161,5 +162,22 @@ TAPS = {
                                                            **SUPERVISOR_TIGHT),
     'pd_soft3+actuator_rate': dict(_SOFT, mode='pd', _sim=ACTUATOR_RATE),
 }
+#: issue 17: a safe law that holds behind the actuator's rate limit: the proportional term
+#: bounded (``safe_position_torque``, a fraction of the limits) and a rejoin path from the
+#: arm's state when the safe law takes over (``safe_rejoin_bandwidth``, :mod:`loq_controller.rejoin`)
+SAFE_BOUNDED = {'safe_position_torque': 0.7}
+SAFE_REJOIN = {'safe_rejoin_bandwidth': 0.5}
+SAFE_HOLDS = dict(SAFE_BOUNDED, **SAFE_REJOIN)
+SAFE = {
+    'loq_default+safe_holds': dict(SAFE_HOLDS, preset='default'),
+    'loq_default+safe_holds+supervisor_tight': dict(SAFE_HOLDS, preset='default',
+                                                    **SUPERVISOR_TIGHT),
+    'loq_default+safe_bounded+actuator+pd_soft3': dict(_SOFT, _sim=ACTUATOR, **SAFE_BOUNDED),
+    'loq_default+safe_rejoin+actuator+pd_soft3': dict(_SOFT, _sim=ACTUATOR, **SAFE_REJOIN),
+    'loq_default+safe_holds+actuator+pd_soft3': dict(_SOFT, _sim=ACTUATOR, **SAFE_HOLDS),
+    'loq_default+safe_holds+supervisor_tight+actuator+pd_soft3': dict(
+        _SOFT, _sim=ACTUATOR, **SAFE_HOLDS, **SUPERVISOR_TIGHT),
+    'loq_default+safe_holds+actuator': dict(SAFE_HOLDS, preset='default', _sim=ACTUATOR),
+}
 #: every controller a sweep can run, by name
-ALL_CONTROLLERS = dict(CONTROLLERS, **ABLATIONS, **CHATTER, **TAPS)
+ALL_CONTROLLERS = dict(CONTROLLERS, **ABLATIONS, **CHATTER, **TAPS, **SAFE)
