@@ -1,4 +1,5 @@
-"""The safe law behind an actuator's rate limit: bounded proportional term, rejoin path (issue 17)."""
+"""The safe law behind an actuator's rate limit (issue 17): bounded proportional term,
+rejoin path."""
 
 import math
 

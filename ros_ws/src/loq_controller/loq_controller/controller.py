@@ -32,7 +32,7 @@ from .rejoin import RejoinReference
 from .horizon_law import horizon_control
 from .smooth_law import (IdentifierObserver, approach_target, increment_weight,
                          loq_control_smooth)
-from .startup import FALLBACK, LOQ, STARTUP, Supervisor
+from .startup import LOQ, STARTUP, Supervisor
 
 _RUNTIME = ('Q', 'R', 'rho')
 

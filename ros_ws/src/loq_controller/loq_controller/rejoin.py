@@ -4,8 +4,8 @@ Beyond the thesis (issue 17).  A PD that takes over with a large error, or
 starts on a reference already moving, demands ``kp e`` at once: at a torque
 limit and behind an actuator's rate limit that is a bang-bang law whose
 switching lags by the slew time, and it cycles with a growing amplitude
-(``docs/results/chatter.md``, "A safe law behind the rate limit").  With
-``safe_rejoin_bandwidth`` f > 0 the safe law instead tracks a reference
+(``docs/results/chatter.md``, "A safe law that holds behind the rate limit").
+With ``safe_rejoin_bandwidth`` f > 0 the safe law instead tracks a reference
 ``(q_r, v_r)`` that starts at the arm's own state when the safe law takes
 over (the first sample; each supervisor fallback) and converges to the
 desired one as a critically damped second-order system of natural frequency
@@ -15,9 +15,12 @@ desired one as a critically damped second-order system of natural frequency
     v_r(k+1) = v_r(k) + Ts a_r(k)
     q_r(k+1) = q_r(k) + Ts (v_r(k) + v_r(k+1)) / 2
 
-(the position by the trapezoidal rule, as the controller's own, eq. 2.48).  The error the PD sees is then what the arm cannot
-follow of a smooth path, not the whole jump.  No model and no per-arm
-number: a frequency, the same on every joint.
+(the position by the trapezoidal rule, as the controller's own, eq. 2.48).
+The controller starts the path bumplessly: at the arm's velocity, and offset
+in position by ``U(k-1) / kp`` so that the PD's torque continues the last
+command.  The error the PD sees is then what the arm cannot follow of a
+smooth path, not the whole jump.  No model and no per-arm number: a
+frequency, the same on every joint.
 """
 
 import math

@@ -164,7 +164,8 @@ TAPS = {
 }
 #: issue 17: a safe law that holds behind the actuator's rate limit: the proportional term
 #: bounded (``safe_position_torque``, a fraction of the limits) and a rejoin path from the
-#: arm's state when the safe law takes over (``safe_rejoin_bandwidth``, :mod:`loq_controller.rejoin`)
+#: arm's state when the safe law takes over (``safe_rejoin_bandwidth``,
+#: :mod:`loq_controller.rejoin`); measured in docs/results/chatter.md
 SAFE_BOUNDED = {'safe_position_torque': 0.7}
 SAFE_REJOIN = {'safe_rejoin_bandwidth': 0.5}
 SAFE_HOLDS = dict(SAFE_BOUNDED, **SAFE_REJOIN)
