@@ -10,6 +10,11 @@ within 1.5x), divergences and the LOQ supervisor's fallbacks.
 
     python scripts/bench_delay.py --seeds 1-10 [--duration 10] [--laws loq,pd]
         [--law NAME='{"mode": "pd", "pd_kd": [100, 200, 1]}'] [--workers 2]
+
+    # whose velocity noise costs what behind the delay (docs/method.md section 8)
+    python scripts/bench_delay.py --laws loq \
+        --law 'identifier_true={"_true_velocity": ["identifier"]}' \
+        --law 'controller_true={"_true_velocity": ["controller"]}'
 """
 
 import argparse
@@ -40,7 +45,9 @@ def main():
     parser.add_argument('--laws', default=','.join(LAWS),
                         help=f'comma-separated, of {", ".join(LAWS)}')
     parser.add_argument('--law', action='append', default=[], metavar='NAME=JSON',
-                        help='an extra law: changes to the controller section')
+                        help='an extra law: changes to the controller section; the key '
+                        '"_true_velocity": ["identifier"] and/or ["controller"] feeds them '
+                        'the true velocity (a diagnostic oracle)')
     parser.add_argument('--json', help='write the rows here')
     sweep_engine.add_arguments(parser)
     args = parser.parse_args()

@@ -47,3 +47,25 @@ def test_summarise_ratios_per_seed_and_a_diverged_run_as_inf():
     assert row['rms_lockstep'] == pytest.approx(0.035)
     assert (row['within_1_5'], row['diverged_lockstep'], row['diverged_delayed']) == (0, 0, 1)
     assert row['fallbacks_delayed'] == [2, 1]
+
+
+def test_the_true_velocity_oracle_removes_exactly_the_measurement_noise():
+    # fed to both, the noisy scenario is its noise-free twin bit for bit; fed to one, not
+    import numpy as np
+    from sernn_experiment.closed_loop import run_scenario
+    both = run_scenario('thesis_7_4_2', seed=1, duration=1.0,
+                        true_velocity=('identifier', 'controller')).log
+    quiet = run_scenario('thesis_7_4_2', seed=1, duration=1.0,
+                         sim={'velocity_noise_variance': 0.0}).log
+    one = run_scenario('thesis_7_4_2', seed=1, duration=1.0, true_velocity=('identifier',)).log
+    assert np.array_equal(both['u'], quiet['u']) and np.array_equal(both['q'], quiet['q'])
+    assert not np.array_equal(one['u'], quiet['u'])
+    with pytest.raises(ValueError, match='estimator'):
+        run_scenario('thesis_7_4_2', seed=1, duration=0.1, true_velocity=('estimator',))
+
+
+def test_a_law_can_carry_the_true_velocity_oracle():
+    task = ('oracle', {'_true_velocity': ['identifier', 'controller']}, 'thesis_7_4_2', 1, 0, 1.0)
+    _, _, _, oracle = delay_cost_run(task)
+    _, _, _, quiet = delay_cost_run(('quiet', {}, 'thesis_7_4_2', 1, 0, 1.0))
+    assert oracle['rms_true_position'] < quiet['rms_true_position']

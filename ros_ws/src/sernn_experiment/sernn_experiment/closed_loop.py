@@ -107,7 +107,7 @@ class RunResult:
     fallbacks: int
 
 
-def run(scenario, progress=None, command_delay=0):
+def run(scenario, progress=None, command_delay=0, true_velocity=()):
     """Run one scenario in process.
 
     Parameters
@@ -121,6 +121,10 @@ def run(scenario, progress=None, command_delay=0):
         sim's ``command_delay: 1`` with every command on time, without its
         timing: deterministic; over 0 -> 1, before any command, its
         ``safe_stop``: brakes by default); 0 (default): the lockstep order above.
+    true_velocity : tuple of str, optional
+        A diagnostic oracle: ``'identifier'`` and/or ``'controller'`` are fed
+        the simulator's true joint velocity instead of the measured one (which
+        part of a noise's cost is whose; docs/method.md section 8).
 
     Returns
     -------
@@ -144,6 +148,10 @@ def run(scenario, progress=None, command_delay=0):
     identifier = GuardedIdentifier(net, ident['weight_limit'], ident['covariance_trace_limit'])
     u_acting = np.zeros(P)               # command_delay 1: the command acting over k -> k+1
     braked_start = command_delay and sim.config.safe_stop == 'brake'
+    unknown = set(true_velocity) - {'identifier', 'controller'}
+    if unknown:
+        raise ValueError(f'true_velocity={tuple(true_velocity)!r}: {sorted(unknown)} not allowed; '
+                         "expected 'identifier', 'controller'")
     for k in range(K):
         # /joint_states k: y(k) and the torque applied over the last step u(k-1)
         # (identifier.input_signal 'commanded': the saturated command of that step)
@@ -151,10 +159,12 @@ def run(scenario, progress=None, command_delay=0):
         u_prev = sim.commanded_effort if commanded else sim.applied_effort
         log['q'][k], log['qd'][k], log['ydot'][k] = sim.q, sim.qd, y
         # yhat(k) = g(A^T y(k-1) + B^T u(k-1) + C^T E_o(k-1)), then the update on y(k)
-        identifier.step(y, u_prev if k > 0 else None,
+        y_identifier = sim.qd if 'identifier' in true_velocity else y
+        y_controller = sim.qd if 'controller' in true_velocity else y
+        identifier.step(y_identifier, u_prev if k > 0 else None,
                         y_des=ctrl.reference(k * sim.Ts)[1] if use_y_des else None)
         snapshot = identifier.snapshot()
-        u = ctrl.compute(k, y, snapshot, position_k=sim.measured_position,
+        u = ctrl.compute(k, y_controller, snapshot, position_k=sim.measured_position,
                          u_acting=u_acting if command_delay else None)
         info = ctrl.last
         log['Y'][k], log['q_d'][k], log['qd_d'][k] = info['Y'], info['q_d'], info['qd_d']
@@ -188,7 +198,7 @@ def run(scenario, progress=None, command_delay=0):
 
 
 def run_scenario(name_or_scenario, seed=None, controller=None, reference=None, duration=None,
-                 sim=None, identifier=None, progress=None, command_delay=0):
+                 sim=None, identifier=None, progress=None, command_delay=0, true_velocity=()):
     """Load (or take) a scenario, apply changes, run it; returns :class:`RunResult`.
 
     ``controller``/``sim``/``identifier`` are merged into the scenario's
@@ -200,7 +210,7 @@ def run_scenario(name_or_scenario, seed=None, controller=None, reference=None, d
     if any(v is not None for v in (seed, controller, reference, duration, sim, identifier)):
         sc = sc.with_changes(seed=seed, controller=controller, reference=reference,
                              duration=duration, sim=sim, identifier=identifier)
-    return run(sc, progress=progress, command_delay=command_delay)
+    return run(sc, progress=progress, command_delay=command_delay, true_velocity=true_velocity)
 
 
 def payload_effect(scenario, threshold=0.005, window=0.2, hold=0.3, search=1.5):

@@ -16,6 +16,11 @@ The laws (:data:`LAWS`) are what a user would run instead of the LOQ law: the
 PD it falls back to, with the realtime scenario's lowered gains and with the
 lockstep scenario's; a PD tuned behind the delay; computed torque (the true
 arm model, an oracle). ``scripts/bench_delay.py`` prints the table.
+
+A law's changes may carry ``_true_velocity``: a list of ``identifier`` and/or
+``controller``, fed the simulator's true velocity instead of the measured one
+(``closed_loop.run(true_velocity=)``, a diagnostic oracle: whose noise costs
+what behind the delay).
 """
 
 import numpy as np
@@ -75,11 +80,12 @@ def delay_cost_run(task):
     """
     law, controller, scenario, seed, delay, duration = task
     controller = dict(controller or {})
+    true_velocity = tuple(controller.pop('_true_velocity', ()))
     if delay:
         controller['delay_compensation'] = 'predict'
     try:
         metrics = run_scenario(scenario, seed=seed, duration=duration, controller=controller,
-                               command_delay=delay).metrics
+                               command_delay=delay, true_velocity=true_velocity).metrics
     except Exception as error:       # noqa: BLE001 - reported as a diverged run
         metrics = {'diverged': True, 'rms_true_position': np.inf, 'error': str(error)}
     keep = ('rms_true_position', 'diverged', 'fallbacks')
