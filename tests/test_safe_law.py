@@ -72,7 +72,8 @@ def test_the_safe_law_starts_its_path_where_the_arm_is():
     ctrl = LoqController(cfg, _sine_reference())
     ydot = np.array([0.5, 0.0, -0.5])
     u = ctrl.compute(0, ydot, None)
-    # the path starts at (Y(0), ydot(0)): no error, no torque (the plain PD: kp 0.1 ... )
+    # the path starts at (Y(0), ydot(0)): no error, no torque (the plain PD would give
+    # kp (0 - q0) - kd ydot here)
     np.testing.assert_allclose(ctrl.last['q_rejoin'], ctrl.last['Y'])
     np.testing.assert_allclose(ctrl.last['qd_rejoin'], ydot)
     np.testing.assert_allclose(u, 0.0, atol=1e-12)

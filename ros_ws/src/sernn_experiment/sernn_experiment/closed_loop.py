@@ -130,6 +130,10 @@ def run(scenario, progress=None, command_delay=0, true_velocity=()):
     -------
     RunResult
     """
+    unknown = set(true_velocity) - {'identifier', 'controller'}
+    if unknown:
+        raise ValueError(f'true_velocity={tuple(true_velocity)!r}: {sorted(unknown)} not allowed; '
+                         "expected 'identifier', 'controller'")
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
     sim = build_simulator(scenario)
@@ -148,10 +152,6 @@ def run(scenario, progress=None, command_delay=0, true_velocity=()):
     identifier = GuardedIdentifier(net, ident['weight_limit'], ident['covariance_trace_limit'])
     u_acting = np.zeros(P)               # command_delay 1: the command acting over k -> k+1
     braked_start = command_delay and sim.config.safe_stop == 'brake'
-    unknown = set(true_velocity) - {'identifier', 'controller'}
-    if unknown:
-        raise ValueError(f'true_velocity={tuple(true_velocity)!r}: {sorted(unknown)} not allowed; '
-                         "expected 'identifier', 'controller'")
     for k in range(K):
         # /joint_states k: y(k) and the torque applied over the last step u(k-1)
         # (identifier.input_signal 'commanded': the saturated command of that step)
