@@ -6,7 +6,10 @@
 # delay_compensation auto = predict).  The start-up PD (safe law) gains are
 # lowered: with the default ones (3000/6000/300, 100/200/3) a one-sample delay
 # makes joint 3 oscillate until the arm runs away (in process, command_delay 1:
-# 3 of 3 seeds).  Not deterministic: timing varies.
+# 3 of 3 seeds).  The identifier resets its covariance every 200 updates
+# instead of the thesis's 35: behind the delay each reset let the measurement
+# noise move the model (docs/method.md section 8, "Resetting less often").
+# Not deterministic: timing varies.
 name: thesis_7_4_2_realtime
 description: thesis 7.4.2 with the sim in real time at 100 Hz (one-sample command delay)
 duration: 20.0
@@ -20,7 +23,8 @@ sim:
   payload_pickup_time: 3.0
 identifier:
   preset: thesis_proposed
-  overrides: {network: single_layer, estimator: srls, vff_gamma_min: 0.95, vff_signal: averaged}
+  overrides: {network: single_layer, estimator: srls, vff_gamma_min: 0.95, vff_signal: averaged,
+              reset_period: 200}
   y_des: reference
 controller:
   preset: default
