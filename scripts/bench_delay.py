@@ -15,6 +15,9 @@ within 1.5x), divergences and the LOQ supervisor's fallbacks.
     python scripts/bench_delay.py --laws loq \
         --law 'identifier_true={"_true_velocity": ["identifier"]}' \
         --law 'controller_true={"_true_velocity": ["controller"]}'
+
+    # the identifier's covariance reset period behind the delay (method.md section 8)
+    python scripts/bench_delay.py --laws loq --law 'reset35={"_identifier": {"reset_period": 35}}'
 """
 
 import argparse
@@ -47,7 +50,8 @@ def main():
     parser.add_argument('--law', action='append', default=[], metavar='NAME=JSON',
                         help='an extra law: changes to the controller section; the key '
                         '"_true_velocity": ["identifier"] and/or ["controller"] feeds them '
-                        'the true velocity (a diagnostic oracle)')
+                        'the true velocity (a diagnostic oracle); "_identifier": {...} '
+                        'overrides identifier options')
     parser.add_argument('--json', help='write the rows here')
     sweep_engine.add_arguments(parser)
     args = parser.parse_args()

@@ -69,3 +69,32 @@ def test_a_law_can_carry_the_true_velocity_oracle():
     _, _, _, oracle = delay_cost_run(task)
     _, _, _, quiet = delay_cost_run(('quiet', {}, 'thesis_7_4_2', 1, 0, 1.0))
     assert oracle['rms_true_position'] < quiet['rms_true_position']
+
+
+def test_the_realtime_scenarios_reset_period_is_what_holds_its_delayed_loop():
+    # docs/method.md 8, "Resetting the covariance less often": seed 8, 10 s, in process.
+    # With the scenario's 200 updates between resets the delayed loop stays within
+    # 1.5x of its own lockstep run (measured 1.31x); with the thesis's 35 it does not
+    # (3.1x: joint 3's identified A_33 drifts to about 2.3 against 0.76 in lockstep)
+    from sernn_experiment.closed_loop import run_scenario
+    from sernn_experiment.scenario import load_scenario
+    scenario = load_scenario('thesis_7_4_2_realtime')
+    assert scenario.identifier['overrides']['reset_period'] == 200
+
+    def rms(reset_period, delay):
+        return run_scenario(
+            scenario, seed=8, duration=10.0, command_delay=delay,
+            controller={'delay_compensation': 'predict'} if delay else {},
+            identifier={'overrides': {'reset_period': reset_period}},
+        ).metrics['rms_true_position']
+    assert rms(200, 1) < 1.5 * rms(200, 0)
+    assert rms(35, 1) > 2.0 * rms(35, 0)
+
+
+def test_a_law_can_carry_identifier_overrides():
+    # the '_identifier' key reaches the identifier (the reset table of method.md 8)
+    law = {'_identifier': {'reset_period': 35}}
+    _, _, _, changed = delay_cost_run(('r35', law, 'thesis_7_4_2_realtime', 8, 1, 2.0))
+    _, _, _, shipped = delay_cost_run(('loq', {}, 'thesis_7_4_2_realtime', 8, 1, 2.0))
+    assert law == {'_identifier': {'reset_period': 35}}          # not consumed
+    assert changed['rms_true_position'] != shipped['rms_true_position']

@@ -20,13 +20,15 @@ arm model, an oracle). ``scripts/bench_delay.py`` prints the table.
 A law's changes may carry ``_true_velocity``: a list of ``identifier`` and/or
 ``controller``, fed the simulator's true velocity instead of the measured one
 (``closed_loop.run(true_velocity=)``, a diagnostic oracle: whose noise costs
-what behind the delay).
+what behind the delay), and ``_identifier``: overrides of the identifier's
+options (as in the sweep catalogue), e.g. ``{"_identifier": {"reset_period": 35}}``.
 """
 
 import numpy as np
 
 from .closed_loop import run_scenario
 from .scenario import load_scenario
+from .sweep import _identifier_changes
 
 __all__ = ['LAWS', 'delay_cost_run', 'delay_cost_tasks', 'summarise']
 
@@ -81,11 +83,13 @@ def delay_cost_run(task):
     law, controller, scenario, seed, delay, duration = task
     controller = dict(controller or {})
     true_velocity = tuple(controller.pop('_true_velocity', ()))
+    identifier = _identifier_changes(controller)
     if delay:
         controller['delay_compensation'] = 'predict'
     try:
         metrics = run_scenario(scenario, seed=seed, duration=duration, controller=controller,
-                               command_delay=delay, true_velocity=true_velocity).metrics
+                               identifier=identifier, command_delay=delay,
+                               true_velocity=true_velocity).metrics
     except Exception as error:       # noqa: BLE001 - reported as a diverged run
         metrics = {'diverged': True, 'rms_true_position': np.inf, 'error': str(error)}
     keep = ('rms_true_position', 'diverged', 'fallbacks')
