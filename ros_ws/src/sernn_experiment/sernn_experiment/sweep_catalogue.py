@@ -92,6 +92,12 @@ ABLATIONS = {
     'loq_probed+horizon': {'preset': 'default', 'startup_law': 'probed', 'dither_amplitude': 0.0,
                            'dither_velocity': 0.005, 'pd_kp': 0.0, 'pd_kd': 0.0,
                            'weight_filter_time': 0.05, 'horizon': 10, 'increment_weight': 0.1},
+    # the same with the identifier's covariance reset every 200 updates instead of the
+    # thesis's 35 (docs/method.md 8, "Resetting the covariance less often"; arms.md)
+    'loq_probed+reset200': {'preset': 'default', 'startup_law': 'probed',
+                            'dither_amplitude': 0.0, 'dither_velocity': 0.005,
+                            'pd_kp': 0.0, 'pd_kd': 0.0, '_identifier': {'reset_period': 200}},
+    'loq_default+reset200': {'preset': 'default', '_identifier': {'reset_period': 200}},
     'loq_probed_one_step': {'preset': 'default', 'startup_law': 'probed', 'dither_amplitude': 0.0,
                             'dither_velocity': 0.005, 'pd_kp': 0.0, 'pd_kd': 0.0,
                             'probe_estimator': 'one_step', 'probe_precision': 1.0,
