@@ -265,3 +265,30 @@ def test_one_configuration_tracks_on_2_3_6_and_7_joints(n):
     rms = float(np.sqrt(np.mean(np.square(err))))
     assert np.all(np.isfinite(err)) and rms < 0.05, rms
     np.testing.assert_allclose(ctrl.inertia, m, rtol=0.05)
+
+
+def test_the_probes_velocity_step_bounds_the_hand_over_on_a_light_wrist():
+    # docs/results/arms.md, "The identifier scaling its signals": PUMA 600 (joint 6's
+    # inertia 1.6e-5 kg m^2 at a 21.3 N m limit), seed 4, relative sines. At the
+    # start-up's hand-over (0.93 s) 0.033 of the LOQ torque, 0.1 N m, whips joint 6 from
+    # -0.4 to 69 rad/s in one sample; bounded by the probe's inertia (1 rad/s per sample
+    # more than the safe law) it stays near the reference's speed
+    from sernn_experiment.closed_loop import run_scenario
+    from sernn_experiment.scenario import load_scenario
+    from sernn_experiment.sweep_catalogue import ALL_CONTROLLERS
+    reference = load_scenario('ref_relative_sines').reference
+
+    def wrist_speed(**change):
+        controller = dict(ALL_CONTROLLERS['loq_probed+scaled'], **change)
+        controller.pop('_identifier')
+        log = run_scenario('arm_puma600', seed=4, controller=controller, duration=1.2,
+                           identifier={'overrides': {'scaling': 'auto'}},
+                           reference=reference).log
+        return np.nanmax(np.abs(log['qd'][:, 5]))
+    assert wrist_speed() > 50.0
+    assert wrist_speed(probe_velocity_step=1.0) < 5.0
+
+
+def test_a_negative_probe_velocity_step_is_refused_by_name():
+    with pytest.raises(ValueError, match='probe_velocity_step'):
+        ControllerConfig.from_dict({'probe_velocity_step': -1.0})

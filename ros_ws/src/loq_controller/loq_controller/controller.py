@@ -146,6 +146,12 @@ class ControllerConfig:
         The probe stops when every joint's gain is known to this relative
         confidence half-width (``t se <= probe_precision |G|``; 1: as soon as
         it is significant, the first version's rule).
+    probe_velocity_step : float
+        ``startup_law: probed``, once the probe has stopped: the command's
+        departure from the safe law per joint bounded to ``m_j v / Ts`` (m_j the
+        probe's inertia), so that it changes the velocity by at most ``v`` [rad/s]
+        per sample more than the safe law would; 0 = off (default). Against a
+        hand-over on a badly identified light joint (docs/results/arms.md).
     pd_integral_limit : float
         Bound on the PID integral torque [N m].
     ct_kp, ct_kd : list of float
@@ -250,6 +256,7 @@ class ControllerConfig:
     probe_velocity: list = dataclasses.field(default_factory=lambda: [0.05])
     probe_estimator: str = 'integrated'
     probe_precision: float = 0.3
+    probe_velocity_step: float = 0.0
     startup: bool = True
     startup_min_time: float = 0.3
     startup_error_threshold: float = 0.3
@@ -531,6 +538,11 @@ class LoqController:
             else:
                 # blended hand-over: u = (1 - alpha) u_safe + alpha U*
                 u = (1.0 - alpha) * u_safe + alpha * u_loq
+                if cfg.probe_velocity_step > 0.0 and self.probe is not None \
+                        and not self._probing:
+                    # |u - u_safe| <= m v / Ts: at most v more velocity change per sample
+                    bound = self.probe.inertia * cfg.probe_velocity_step / cfg.Ts
+                    u = u_safe + np.clip(u - u_safe, -bound, bound)
             sigma = self._dither_sigma()
             if (sigma > 0.0).any() and (cfg.dither_time == 0.0 or t < cfg.dither_time):
                 # persistently exciting dither, N(0, sigma_d^2) per joint

@@ -100,6 +100,9 @@ CONFIG_PARAMETERS = (
     _spec('probe_precision', 'double', 'startup_law probed: the probe stops when every joint\'s '
           'gain is known to this relative confidence half-width (1: once significant)',
           low=0, high=1, low_open=True),
+    _spec('probe_velocity_step', 'double', 'startup_law probed, after the probe: the command '
+          'departs from the safe law by at most probe inertia x this / Ts per joint, i.e. '
+          'this much more velocity change per sample [rad/s]; 0 = off', low=0),
     _spec('safe_velocity_gain', 'double_array', 'kappa_d of the identified safe law: fraction '
           'of a velocity error removed per sample (stable below 2)', low=0, high=2,
           high_open=True),

@@ -102,6 +102,12 @@ ABLATIONS = {
     'loq_probed+scaled': {'preset': 'default', 'startup_law': 'probed',
                           'dither_amplitude': 0.0, 'dither_velocity': 0.005,
                           'pd_kp': 0.0, 'pd_kd': 0.0, '_identifier': {'scaling': 'auto'}},
+    # the same, the command's departure from the safe law bounded through the probe's
+    # inertia (probe_velocity_step 1 rad/s per sample; arms.md: the hand-over whip)
+    'loq_probed+scaled+step': {'preset': 'default', 'startup_law': 'probed',
+                               'dither_amplitude': 0.0, 'dither_velocity': 0.005,
+                               'pd_kp': 0.0, 'pd_kd': 0.0, 'probe_velocity_step': 1.0,
+                               '_identifier': {'scaling': 'auto'}},
     'loq_probed+scaled+reset200': {'preset': 'default', 'startup_law': 'probed',
                                    'dither_amplitude': 0.0, 'dither_velocity': 0.005,
                                    'pd_kp': 0.0, 'pd_kd': 0.0,
