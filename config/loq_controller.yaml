@@ -6,8 +6,9 @@
 /**:
   ros__parameters:
     use_sim_time: true
-    # controller preset: default (every start-up measure found useful) or thesis (the pure law
-    # of eq. 7.4)
+    # controller preset: default (every start-up measure found useful), thesis (the pure law
+    # of eq. 7.4) or any_arm (nothing per arm: the probed start-up; with the identifier's
+    # scaling auto)
     preset: default
     # YAML file with a "reference:" mapping (a scenario file works); empty: hold the initial
     # position

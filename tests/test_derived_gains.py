@@ -292,3 +292,17 @@ def test_the_probes_velocity_step_bounds_the_hand_over_on_a_light_wrist():
 def test_a_negative_probe_velocity_step_is_refused_by_name():
     with pytest.raises(ValueError, match='probe_velocity_step'):
         ControllerConfig.from_dict({'probe_velocity_step': -1.0})
+
+
+def test_the_any_arm_preset_is_the_measured_nothing_per_arm_configuration():
+    # PRESETS['any_arm'] = the catalogue's loq_probed+scaled+step (docs/results/arms.md),
+    # and a preset's values give way to the arm scenario's keys only where it sets none
+    from sernn_experiment.sweep import _with_arm_tuning
+    from sernn_experiment.sweep_catalogue import ALL_CONTROLLERS
+    measured = dict(ALL_CONTROLLERS['loq_probed+scaled+step'])
+    assert measured.pop('_identifier') == ALL_CONTROLLERS['loq_any_arm']['_identifier']
+    assert ControllerConfig.from_dict({'preset': 'any_arm'}) == \
+        ControllerConfig.from_dict(measured)
+    tuned = {'pd_kp': [1.0, 2.0], 'pd_kd': [3.0, 4.0], 'dither_amplitude': [0.5, 0.5]}
+    entry = {k: v for k, v in ALL_CONTROLLERS['loq_any_arm'].items() if k != '_identifier'}
+    assert _with_arm_tuning(entry, tuned) == entry

@@ -349,6 +349,13 @@ PRESETS = {
         'velocity_approach': 1.0, 'increment_weight': 0.0, 'velocity_observer_gain': 1.0,
         'horizon': 1,
     },
+    # nothing per arm (issue 12, docs/results/arms.md): the probed start-up, the safe law
+    # and the dither from the controller's own measurements, the hand-over bounded
+    # through the probe's inertia; pair it with the identifier's scaling: auto
+    'any_arm': {
+        'startup_law': 'probed', 'pd_kp': 0.0, 'pd_kd': 0.0, 'dither_amplitude': 0.0,
+        'dither_velocity': 0.005, 'probe_velocity_step': 1.0,
+    },
 }
 
 

@@ -15,7 +15,7 @@ from sernn_node_common.parameter_table import STATISTICS_FILE, ParameterSpec
 from .delay_compensation import DELAY_COMPENSATIONS, DELAY_TRUSTS
 
 MODES = ('loq', 'pd', 'computed_torque')
-PRESET_NAMES = ('default', 'thesis')
+PRESET_NAMES = ('default', 'thesis', 'any_arm')
 
 
 def _spec(name, kind, description, **allowed):
@@ -164,8 +164,9 @@ CONFIG_PARAMETERS = (
 
 NODE_PARAMETERS = (
     ParameterSpec('preset', 'string', 'default',
-                  'controller preset: default (every start-up measure found useful) or '
-                  'thesis (the pure law of eq. 7.4)', choices=PRESET_NAMES),
+                  'controller preset: default (every start-up measure found useful), '
+                  'thesis (the pure law of eq. 7.4) or any_arm (nothing per arm: the probed '
+                  'start-up; with the identifier\'s scaling auto)', choices=PRESET_NAMES),
     ParameterSpec('reference_file', 'string', '',
                   'YAML file with a "reference:" mapping (a scenario file works); '
                   'empty: hold the initial position'),

@@ -108,6 +108,8 @@ ABLATIONS = {
                                'dither_amplitude': 0.0, 'dither_velocity': 0.005,
                                'pd_kp': 0.0, 'pd_kd': 0.0, 'probe_velocity_step': 1.0,
                                '_identifier': {'scaling': 'auto'}},
+    # the same as a controller preset (loq_controller PRESETS['any_arm'])
+    'loq_any_arm': {'preset': 'any_arm', '_identifier': {'scaling': 'auto'}},
     'loq_probed+scaled+reset200': {'preset': 'default', 'startup_law': 'probed',
                                    'dither_amplitude': 0.0, 'dither_velocity': 0.005,
                                    'pd_kp': 0.0, 'pd_kd': 0.0,
