@@ -34,3 +34,19 @@ def test_example_robot_tracks_over_topics(tmp_path, arm, joints):
     floor = metrics['dead_reckoning_floor']
     for name in ('rms_true_position', 'rms_estimated_position'):
         assert metrics[name] < min(0.05, 2.5 * floor), (name, metrics)
+
+
+def test_the_any_arm_configuration_holds_the_puma600_over_topics(tmp_path):
+    # nothing per arm (docs/results/arms.md): the controller's preset any_arm and the
+    # identifier's scaling auto reach the nodes through the scenario's parameters. Seed 4
+    # is the run whose hand-over whips the light wrist (joint 6, 1.6e-5 kg m^2) without
+    # the preset's bound: in process 1.11 rad worst error and diverged; with it 0.0147 rad
+    # RMS (floor 0.0125), worst 0.10 rad
+    scenario = load_scenario('arm_puma600').with_changes(
+        duration=5.0, seed=4, controller={'preset': 'any_arm'},
+        identifier={'overrides': {'scaling': 'auto'}})
+    assert 'pd_kp' not in scenario.controller               # nothing tuned for the arm
+    metrics = run_experiment(scenario, tmp_path / 'run')['metrics']
+    assert not metrics['diverged'], metrics
+    assert metrics['max_true_position_error'] < 0.3, metrics
+    assert metrics['rms_true_position'] < 1.5 * metrics['dead_reckoning_floor'], metrics
