@@ -110,6 +110,8 @@ ABLATIONS = {
                                '_identifier': {'scaling': 'auto'}},
     # the same as a controller preset (loq_controller PRESETS['any_arm'])
     'loq_any_arm': {'preset': 'any_arm', '_identifier': {'scaling': 'auto'}},
+    'loq_any_arm+encoders': {'preset': 'any_arm', 'position_source': 'measured',
+                             '_sim': ENCODERS, '_identifier': {'scaling': 'auto'}},
     'loq_probed+scaled+reset200': {'preset': 'default', 'startup_law': 'probed',
                                    'dither_amplitude': 0.0, 'dither_velocity': 0.005,
                                    'pd_kp': 0.0, 'pd_kd': 0.0,
