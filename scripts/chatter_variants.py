@@ -24,14 +24,14 @@ from multiprocessing import Pool
 import numpy as np
 
 from sernn_experiment.closed_loop import run_scenario
-from sernn_experiment.sweep import _identifier_changes
+from sernn_experiment.sweep import identifier_changes
 
 
 def one(task):
     variants, name, scenario, seed, duration = task
     ctrl = dict(variants[name])
     sim = ctrl.pop('_sim', None)
-    ident = _identifier_changes(ctrl)
+    ident = identifier_changes(ctrl)
     try:
         metrics = run_scenario(scenario, seed=seed, controller=ctrl, duration=duration,
                                sim=sim, identifier=ident).metrics

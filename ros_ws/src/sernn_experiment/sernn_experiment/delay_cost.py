@@ -28,7 +28,7 @@ import numpy as np
 
 from .closed_loop import run_scenario
 from .scenario import load_scenario
-from .sweep import _identifier_changes
+from .sweep import identifier_changes
 
 __all__ = ['LAWS', 'delay_cost_run', 'delay_cost_tasks', 'summarise']
 
@@ -83,7 +83,7 @@ def delay_cost_run(task):
     law, controller, scenario, seed, delay, duration = task
     controller = dict(controller or {})
     true_velocity = tuple(controller.pop('_true_velocity', ()))
-    identifier = _identifier_changes(controller)
+    identifier = identifier_changes(controller)
     if delay:
         controller['delay_compensation'] = 'predict'
     try:

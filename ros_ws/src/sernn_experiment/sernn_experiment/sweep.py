@@ -73,7 +73,7 @@ def _with_arm_tuning(ctrl, arm_controller):
     return dict(kept, **ctrl)
 
 
-def _identifier_changes(ctrl):
+def identifier_changes(ctrl):
     """The identifier section changes of catalogue entry ``ctrl`` (its ``_identifier``
     overrides and ``_input_signal``, popped), or None."""
     over = ctrl.pop('_identifier', None)
@@ -94,7 +94,7 @@ def _scenario(task):
     ctrl = dict(ALL_CONTROLLERS[controller])
     if condition not in CONDITIONS:
         ctrl = _with_arm_tuning(ctrl, base.controller)
-    ident = _identifier_changes(ctrl)
+    ident = identifier_changes(ctrl)
     sim = ctrl.pop('_sim', None)
     return base.with_changes(seed=seed, reference=ref, duration=duration, controller=ctrl,
                              identifier=ident, sim=sim,
@@ -194,7 +194,7 @@ def _payload_one(task):
 
     reference, controller, seed, duration = task
     ctrl = dict(ALL_CONTROLLERS[controller])
-    ident = _identifier_changes(ctrl)
+    ident = identifier_changes(ctrl)
     sc = load_scenario(CONDITIONS['7.4.2']).with_changes(
         seed=seed, reference=load_scenario(reference).reference, duration=duration,
         controller=ctrl, identifier=ident)

@@ -24,7 +24,7 @@ entry here.
 """
 
 __all__ = ['ABLATIONS', 'ACTUATOR', 'ACTUATOR_LAG', 'ACTUATOR_RATE', 'ALL_CONTROLLERS', 'CHATTER',
-           'CONDITIONS', 'CONTROLLERS', 'ENCODERS', 'REFERENCES', 'SAFE', 'TAPS']
+           'CONDITIONS', 'CONTROLLERS', 'ENCODERS', 'PROBED', 'REFERENCES', 'SAFE', 'TAPS']
 
 REFERENCES = ('thesis_7_4_1', 'thesis_7_4_2', 'ref_min_jerk', 'ref_smoothed_steps', 'ref_mixed')
 CONDITIONS = {'7.4.1': 'thesis_7_4_1', '7.4.2': 'thesis_7_4_2'}
@@ -37,6 +37,10 @@ CONTROLLERS = {
 #: the simulator's encoder option, used by the '+encoders' entries
 ENCODERS = {'publish_position': True, 'position_noise_variance': 1e-8}
 #: one measure added to the thesis law / removed from the default
+#: nothing per arm (issue 12): the probed start-up, the safe law and dither from it
+PROBED = {'preset': 'default', 'startup_law': 'probed', 'dither_amplitude': 0.0,
+          'dither_velocity': 0.005, 'pd_kp': 0.0, 'pd_kd': 0.0}
+
 ABLATIONS = {
     'thesis+clip': {'preset': 'thesis', 'clip_torque': True},
     'thesis+startup': {'preset': 'thesis', 'clip_torque': True, 'startup': True},
@@ -76,8 +80,7 @@ ABLATIONS = {
     'loq_identified': {'preset': 'default', 'safe_law': 'identified', 'dither_amplitude': 0.0,
                        'dither_velocity': 0.005},
     # nothing per arm: the probed start-up, the safe law and the dither from it (issue 12)
-    'loq_probed': {'preset': 'default', 'startup_law': 'probed', 'dither_amplitude': 0.0,
-                   'dither_velocity': 0.005, 'pd_kp': 0.0, 'pd_kd': 0.0},
+    'loq_probed': PROBED,
     # the same, the controller using the measured position (encoders)
     'loq_probed+encoders': {'preset': 'default', 'startup_law': 'probed', 'dither_amplitude': 0.0,
                             'dither_velocity': 0.005, 'pd_kp': 0.0, 'pd_kd': 0.0,
@@ -94,28 +97,20 @@ ABLATIONS = {
                            'weight_filter_time': 0.05, 'horizon': 10, 'increment_weight': 0.1},
     # the same with the identifier's covariance reset every 200 updates instead of the
     # thesis's 35 (docs/method.md 8, "Resetting the covariance less often"; arms.md)
-    'loq_probed+reset200': {'preset': 'default', 'startup_law': 'probed',
-                            'dither_amplitude': 0.0, 'dither_velocity': 0.005,
-                            'pd_kp': 0.0, 'pd_kd': 0.0, '_identifier': {'reset_period': 200}},
+    'loq_probed+reset200': dict(PROBED, _identifier={'reset_period': 200}),
     'loq_default+reset200': {'preset': 'default', '_identifier': {'reset_period': 200}},
     # the identifier scaling its signals (sernn_ident.scaling, scaling: auto) on the arms
-    'loq_probed+scaled': {'preset': 'default', 'startup_law': 'probed',
-                          'dither_amplitude': 0.0, 'dither_velocity': 0.005,
-                          'pd_kp': 0.0, 'pd_kd': 0.0, '_identifier': {'scaling': 'auto'}},
+    'loq_probed+scaled': dict(PROBED, _identifier={'scaling': 'auto'}),
+    'loq_probed+scaled+reset200': dict(PROBED, _identifier={'scaling': 'auto',
+                                                            'reset_period': 200}),
     # the same, the command's departure from the safe law bounded through the probe's
     # inertia (probe_velocity_step 1 rad/s per sample; arms.md: the hand-over whip)
-    'loq_probed+scaled+step': {'preset': 'default', 'startup_law': 'probed',
-                               'dither_amplitude': 0.0, 'dither_velocity': 0.005,
-                               'pd_kp': 0.0, 'pd_kd': 0.0, 'probe_velocity_step': 1.0,
-                               '_identifier': {'scaling': 'auto'}},
+    'loq_probed+scaled+step': dict(PROBED, probe_velocity_step=1.0,
+                                   _identifier={'scaling': 'auto'}),
     # the same as a controller preset (loq_controller PRESETS['any_arm'])
     'loq_any_arm': {'preset': 'any_arm', '_identifier': {'scaling': 'auto'}},
     'loq_any_arm+encoders': {'preset': 'any_arm', 'position_source': 'measured',
                              '_sim': ENCODERS, '_identifier': {'scaling': 'auto'}},
-    'loq_probed+scaled+reset200': {'preset': 'default', 'startup_law': 'probed',
-                                   'dither_amplitude': 0.0, 'dither_velocity': 0.005,
-                                   'pd_kp': 0.0, 'pd_kd': 0.0,
-                                   '_identifier': {'scaling': 'auto', 'reset_period': 200}},
     'loq_probed_one_step': {'preset': 'default', 'startup_law': 'probed', 'dither_amplitude': 0.0,
                             'dither_velocity': 0.005, 'pd_kp': 0.0, 'pd_kd': 0.0,
                             'probe_estimator': 'one_step', 'probe_precision': 1.0,
