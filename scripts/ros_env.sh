@@ -23,4 +23,13 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 export RMW_IMPLEMENTATION=rmw_fastrtps_cpp
 export PYTHONUNBUFFERED=1
 export SERNN_ROS_ROOT="$_root"
+# The same floating-point kernels on every x86-64 host: numpy and OpenBLAS pick their
+# kernels by CPU at run time (AVX-512 where there is one), and the last bits then differ
+# from an AVX2 host's, which breaks the bit-for-bit tests (recorded identifier steps,
+# batched = serial runs) and repeatability across machines. Pinned to the AVX2 ones
+# where the CPU has AVX2; a value already in the environment wins.
+if [ "$(uname -m)" = x86_64 ] && grep -qw avx2 /proc/cpuinfo 2>/dev/null; then
+    export NPY_DISABLE_CPU_FEATURES="${NPY_DISABLE_CPU_FEATURES-X86_V4}"
+    export OPENBLAS_CORETYPE="${OPENBLAS_CORETYPE-Haswell}"
+fi
 unset _root _had_u _lib

@@ -8,6 +8,7 @@ must not have imported rclpy.
 """
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -58,6 +59,10 @@ def run_cores(env):
 @pytest.mark.parametrize('with_root', [False, True], ids=['no SERNN_ROS_ROOT', 'SERNN_ROS_ROOT'])
 def test_cores_run_in_a_clean_environment_with_the_same_numbers(with_root):
     env = {'PYTHONPATH': ':'.join(str(ROOT / 'ros_ws' / 'src' / p) for p in PACKAGES)}
+    # the floating-point kernel choice of scripts/ros_env.sh (not ROS): the same numbers
+    # need the same kernels on both sides
+    env.update({k: os.environ[k] for k in ('NPY_DISABLE_CPU_FEATURES', 'OPENBLAS_CORETYPE')
+                if k in os.environ})
     if with_root:
         env['SERNN_ROS_ROOT'] = str(ROOT)
     clean = run_cores(env)
