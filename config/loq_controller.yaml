@@ -1,14 +1,18 @@
 # Parameters of the loq_controller node, written by scripts/write_node_configs.py
-# from loq_controller/parameters.py and the 'default' preset. The start-up
-# measures (startup, supervisor, dither, torque_rate_limit, ...) take their values
-# from the preset; set any of them here to override it.
+# from loq_controller/parameters.py and the 'default' preset: nothing per arm
+# but n_joints, torque_limit and q0 (the start-up, safe law and dither come from
+# the controller's own measurements; docs/results/arms.md). The other start-up
+# measures (startup, supervisor, torque_rate_limit, ...) take their values from
+# the preset; set any of them here to override it. The thesis scenarios use
+# preset puma3 (the start-up PD tuned by hand for the PUMA 3).
 # Start: ros_ws/install/loq_controller/lib/loq_controller/loq_controller --ros-args --params-file config/loq_controller.yaml
 /**:
   ros__parameters:
     use_sim_time: true
-    # controller preset: default (every start-up measure found useful), thesis (the pure law
-    # of eq. 7.4) or any_arm (nothing per arm: the probed start-up; with the identifier's
-    # scaling auto)
+    # controller preset: default (nothing per arm: the probed start-up, safe law and dither
+    # from the controller's own measurements; with the identifier's scaling auto), puma3 (the
+    # start-up PD tuned by hand for the thesis's PUMA 3), thesis (the pure law of eq. 7.4) or
+    # any_arm (= default)
     preset: default
     # YAML file with a "reference:" mapping (a scenario file works); empty: hold the initial
     # position
@@ -60,15 +64,27 @@
     # integrated: Y(k) from the measured velocity (eq. 2.48, the thesis); measured: the
     # encoder reading (beyond the thesis)
     position_source: integrated
-    # PD proportional gains [N m/rad] (mode pd; the safe law with safe_law fixed); tuned per
-    # arm
-    pd_kp: [3000.0, 6000.0, 300.0]
-    # PD derivative gains [N m s/rad] (mode pd; the safe law with safe_law fixed); tuned per
-    # arm
-    pd_kd: [100.0, 200.0, 3.0]
+    # PD proportional gains [N m/rad] (mode pd; the safe law with safe_law fixed); 0 with
+    # startup_law probed: from the probe
+    pd_kp: [0.0, 0.0, 0.0]
+    # PD derivative gains [N m s/rad] (mode pd; the safe law with safe_law fixed); 0 with
+    # startup_law probed: from the probe
+    pd_kd: [0.0, 0.0, 0.0]
     # safe law / PD integral gains [N m/(rad s)]
     pd_ki: [0.0, 0.0, 0.0]
+    # fixed: the start-up law is the safe law's PD; probed: a probe sized from the torque
+    # limits measures each joint's input gain and sets the start-up (and safe) PD gains
+    startup_law: probed
+    # startup_law probed, after the probe: the command departs from the safe law by at most
+    # probe inertia x this / Ts per joint, i.e. this much more velocity change per sample
+    # [rad/s]; 0 = off
+    probe_velocity_step: 1.0
     # computed-torque outer loop stiffness [1/s^2]
     ct_kp: [400.0, 400.0, 400.0]
     # computed-torque outer loop damping [1/s]
     ct_kd: [40.0, 40.0, 40.0]
+    # fixed part of the standard deviation of a Gaussian PE dither added to the torque [N m]
+    dither_amplitude: [0.0, 0.0, 0.0]
+    # identified part of it: the velocity change per sample [rad/s] it causes through the
+    # identified model (m / Ts times it)
+    dither_velocity: [0.005, 0.005, 0.005]

@@ -1,8 +1,9 @@
 # Parameters of the sernn_ident node (identifier of the arm's joint velocities),
 # written by scripts/write_node_configs.py from sernn_ident/node_parameters.py.
-# The defaults are the closed-loop identifier of the scenarios. The thesis's
-# printed reading is preset_overrides '{network: single_layer}' (MRLS, gamma_min
-# 0.7): with the pure law it diverged in every run measured.
+# The defaults are the closed-loop identifier of the scenarios, with its signal
+# scaling auto (any arm, any units; the thesis scenarios keep scaling none). The
+# thesis's printed reading is preset_overrides '{network: single_layer}' (MRLS,
+# gamma_min 0.7): with the pure law it diverged in every run measured.
 # Start: ros_ws/install/sernn_ident/lib/sernn_ident/sernn_ident --ros-args --params-file config/sernn_ident.yaml
 /**:
   ros__parameters:
@@ -11,7 +12,7 @@
     preset: thesis_proposed
     # options that replace the preset's, as a YAML mapping in a string, e.g. "{network:
     # single_layer, estimator: srls}"
-    preset_overrides: '{network: single_layer, estimator: srls, vff_gamma_min: 0.95, vff_signal: averaged}'
+    preset_overrides: '{network: single_layer, estimator: srls, vff_gamma_min: 0.95, vff_signal: averaged, scaling: auto}'
     # signal scaling (sernn_ident.scaling): '' keeps the preset's, none, declared (from
     # output_range, input_range) or auto
     scaling: ''

@@ -20,7 +20,8 @@ CONFIG = Path(__file__).resolve().parents[1] / 'config'
 #: Controller parameters listed in config/loq_controller.yaml (the rest: the preset's).
 CONTROLLER_LISTED = ('mode', 'n_joints', 'Ts', 'q0', 'activation_a', 'activation_b',
                      'position_source', 'Q', 'R', 'rho', 'torque_limit', 'pd_kp', 'pd_kd',
-                     'pd_ki', 'ct_kp', 'ct_kd')
+                     'pd_ki', 'ct_kp', 'ct_kd', 'startup_law', 'probe_velocity_step',
+                     'dither_amplitude', 'dither_velocity')
 
 
 def _value(value):
@@ -71,9 +72,10 @@ def identifier_config():
     from sernn_ident.node_parameters import DEFAULTS, PARAMETERS
     header = ['Parameters of the sernn_ident node (identifier of the arm\'s joint velocities),',
               'written by scripts/write_node_configs.py from sernn_ident/node_parameters.py.',
-              'The defaults are the closed-loop identifier of the scenarios. The thesis\'s',
-              "printed reading is preset_overrides '{network: single_layer}' (MRLS, gamma_min",
-              '0.7): with the pure law it diverged in every run measured.',
+              'The defaults are the closed-loop identifier of the scenarios, with its signal',
+              'scaling auto (any arm, any units; the thesis scenarios keep scaling none). The',
+              "thesis's printed reading is preset_overrides '{network: single_layer}' (MRLS,",
+              'gamma_min 0.7): with the pure law it diverged in every run measured.',
               _run_line('sernn_ident')]
     return _document('sernn_ident', header,
                      ['    use_sim_time: true', *_lines(PARAMETERS, DEFAULTS)])
@@ -86,9 +88,12 @@ def controller_config():
     values.update({spec.name: spec.default for spec in NODE_PARAMETERS})
     listed = [spec for spec in CONFIG_PARAMETERS if spec.name in CONTROLLER_LISTED]
     header = ['Parameters of the loq_controller node, written by scripts/write_node_configs.py',
-              "from loq_controller/parameters.py and the 'default' preset. The start-up",
-              'measures (startup, supervisor, dither, torque_rate_limit, ...) take their values',
-              'from the preset; set any of them here to override it.',
+              "from loq_controller/parameters.py and the 'default' preset: nothing per arm",
+              'but n_joints, torque_limit and q0 (the start-up, safe law and dither come from',
+              "the controller's own measurements; docs/results/arms.md). The other start-up",
+              'measures (startup, supervisor, torque_rate_limit, ...) take their values from',
+              'the preset; set any of them here to override it. The thesis scenarios use',
+              'preset puma3 (the start-up PD tuned by hand for the PUMA 3).',
               _run_line('loq_controller')]
     return _document('loq_controller', header,
                      ['    use_sim_time: true', *_lines(NODE_PARAMETERS, values),

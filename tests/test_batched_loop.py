@@ -36,7 +36,7 @@ from sernn_experiment.scenario import load_scenario
 
 DURATION = 0.5          # [s]: 50 samples
 THESIS = {'preset': 'thesis'}
-DEFAULT = {'preset': 'default'}
+PUMA3 = {'preset': 'puma3'}
 PD = {'mode': 'pd'}
 
 
@@ -74,8 +74,8 @@ def test_batch_with_single_arms_is_bit_identical(controller):
 def test_default_controller_bit_identical_through_every_phase():
     # 1.5 s: start-up PD (0.3 s at least), blended hand-over, LOQ; seed 3 of 7.4.2 falls
     # back (supervisor); dither and observer on
-    runs = scenarios('thesis_7_4_2', DEFAULT, [1, 3], duration=1.5) + scenarios(
-        'thesis_7_4_1', DEFAULT, [2], duration=1.5)
+    runs = scenarios('thesis_7_4_2', PUMA3, [1, 3], duration=1.5) + scenarios(
+        'thesis_7_4_1', PUMA3, [2], duration=1.5)
     singles = [run(sc) for sc in runs]
     phases = [set(np.unique(s.log['phase'])) for s in singles]
     assert phases[0] >= {0, 1, 2} and 3 in phases[1]          # startup, blend, loq; fallback
@@ -83,7 +83,7 @@ def test_default_controller_bit_identical_through_every_phase():
     assert_bit_identical(run_batch(runs, dynamics='pinocchio'), singles)
 
 
-@pytest.mark.parametrize('preset', ['default', 'thesis'])
+@pytest.mark.parametrize('preset', ['puma3', 'thesis'])
 def test_smooth_law_options_bit_identical(preset):
     # weight filter, velocity blend, velocity approach, increment weight, relative R
     options = {'preset': preset, 'weight_filter_time': 0.03, 'velocity_blend': 0.7,
@@ -96,7 +96,7 @@ def test_smooth_law_options_bit_identical(preset):
     assert_bit_identical(run_batch(runs, dynamics='pinocchio'), singles)
 
 
-@pytest.mark.parametrize('controller', [DEFAULT, PD], ids=['loq_default', 'pd'])
+@pytest.mark.parametrize('controller', [PUMA3, PD], ids=['loq_puma3', 'pd'])
 def test_encoders_bit_identical(controller):
     # position_source measured: Y(k) is the sim's noisy encoder reading (own noise stream)
     runs = scenarios('thesis_7_4_2_encoders', controller, [1, 2], duration=0.8)
@@ -191,7 +191,7 @@ def test_closed_form_batch_pd_stays_at_rounding_level():
 
 def test_closed_form_batch_default_controller_stays_at_rounding_level():
     # the start-up PD trains the identifier before the law takes over: no amplification
-    runs = scenarios('thesis_7_4_2', DEFAULT, [1, 3], duration=1.2)
+    runs = scenarios('thesis_7_4_2', PUMA3, [1, 3], duration=1.2)
     singles = [run(sc) for sc in runs]
     batch = run_batch(runs)
     for key in ('q', 'u', 'E_o'):
@@ -273,7 +273,7 @@ def test_compiled_arms_kernel_equals_numpy_arms():
             compiled.step(u)
             assert np.abs(compiled.q - numpy_arms.q).max() <= \
                 1e-13 * np.abs(numpy_arms.q).max()
-    runs = scenarios('thesis_7_4_2', DEFAULT, [1, 2], duration=0.6)
+    runs = scenarios('thesis_7_4_2', PUMA3, [1, 2], duration=0.6)
     for a, b in zip(run_batch(runs), run_batch(runs, arms_kernel='numba')):
         for key in ('q', 'u'):
             assert np.abs(a.log[key] - b.log[key]).max() <= 1e-9 * np.abs(a.log[key]).max()

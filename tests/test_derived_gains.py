@@ -204,8 +204,10 @@ def test_probed_start_up_measures_the_puma3_inertia():
 
 
 def _config(n, **extra):
+    # the fixed start-up PD (startup_law fixed), then the identified safe law
     values = dict(n_joints=n, torque_limit=[100.0], pd_kp=[1e4], pd_kd=[1e3],
-                  safe_law='identified', dither_amplitude=[0.0], dither_velocity=[0.005])
+                  safe_law='identified', dither_amplitude=[0.0], dither_velocity=[0.005],
+                  startup_law='fixed', probe_velocity_step=0.0)
     return ControllerConfig.from_dict(dict(values, **extra))
 
 
@@ -294,15 +296,21 @@ def test_a_negative_probe_velocity_step_is_refused_by_name():
         ControllerConfig.from_dict({'probe_velocity_step': -1.0})
 
 
-def test_the_any_arm_preset_is_the_measured_nothing_per_arm_configuration():
-    # PRESETS['any_arm'] = the catalogue's loq_probed+scaled+step (docs/results/arms.md),
-    # and a preset's values give way to the arm scenario's keys only where it sets none
+def test_the_default_is_the_measured_nothing_per_arm_configuration():
+    # the controller's default (and its old name any_arm) = the catalogue's
+    # loq_probed+scaled+step, measured on 240 runs of four arms (docs/results/arms.md),
+    # with the identifier node's default scaling its signals as that entry's did; an arm
+    # scenario's tuned_pd never reaches it
+    import yaml
     from sernn_experiment.sweep import _with_arm_tuning
     from sernn_experiment.sweep_catalogue import ALL_CONTROLLERS
+    from sernn_ident.node_parameters import DEFAULTS
     measured = dict(ALL_CONTROLLERS['loq_probed+scaled+step'])
-    assert measured.pop('_identifier') == ALL_CONTROLLERS['loq_any_arm']['_identifier']
-    assert ControllerConfig.from_dict({'preset': 'any_arm'}) == \
-        ControllerConfig.from_dict(measured)
+    assert measured.pop('_identifier') == {'scaling': 'auto'}
+    assert yaml.safe_load(DEFAULTS['preset_overrides'])['scaling'] == 'auto'
+    default = ControllerConfig.from_dict({})
+    assert default == ControllerConfig.from_dict(measured)
+    assert default == ControllerConfig.from_dict({'preset': 'any_arm'})
+    assert default.startup_law == 'probed' and not any(default.pd_kp)
     tuned = {'pd_kp': [1.0, 2.0], 'pd_kd': [3.0, 4.0], 'dither_amplitude': [0.5, 0.5]}
-    entry = {k: v for k, v in ALL_CONTROLLERS['loq_any_arm'].items() if k != '_identifier'}
-    assert _with_arm_tuning(entry, tuned) == entry
+    assert _with_arm_tuning({'preset': 'default'}, tuned) == {'preset': 'default'}

@@ -14,7 +14,7 @@ from sernn_experiment.runner import run_experiment
 from sernn_experiment.scenario import load_scenario
 from test_urdf_arm import TWO_LINK
 
-CONTROLLER = {'preset': 'default', 'pd_kp': [600.0, 150.0], 'pd_kd': [20.0, 5.0],
+CONTROLLER = {'preset': 'puma3', 'pd_kp': [600.0, 150.0], 'pd_kd': [20.0, 5.0],
               'dither_amplitude': [0.0], 'safe_law': 'identified', 'dither_velocity': [0.005]}
 
 

@@ -4,12 +4,13 @@ Three node processes and the recorder over DDS, lockstep (the experiment
 runner), on the scenario files ``arm_ur5`` / ``arm_panda`` (example-robot-data
 URDFs; the Panda's finger joints locked, 7 arm joints): velocity noise 0.01,
 20 % of the rated payload picked up at 3 s, the limit-relative sines, the
-default LOQ controller with the start-up / safe PD and dither tuned once for
-the arm in its scenario file.  Over 5 s every command is recorded, no run
+nodes' defaults (nothing tuned for the arm: the controller's probed start-up,
+the identifier's scaling auto).  Over 5 s every command is recorded, no run
 diverges, and the true and own-estimate position RMS stay below 0.05 rad and
 within 2.5x the dead-reckoning floor of the velocity noise (in process the
-same scenarios give UR5 0.025 / 0.016 rad, floor 0.016; Panda 0.018 / 0.017,
-floor 0.011).  A wrong joint order, limit or payload link shows as a
+same scenarios give UR5 0.0229 / 0.0160 rad, floor 0.0156; Panda 0.0171 /
+0.0133, floor 0.0111; with the hand-tuned start-up of the ninth session UR5
+0.025 / 0.016, Panda 0.018 / 0.017).  A wrong joint order, limit or payload link shows as a
 divergence or an error far above the floor.
 """
 
@@ -36,16 +37,17 @@ def test_example_robot_tracks_over_topics(tmp_path, arm, joints):
         assert metrics[name] < min(0.05, 2.5 * floor), (name, metrics)
 
 
-def test_the_any_arm_configuration_holds_the_puma600_over_topics(tmp_path):
-    # nothing per arm (docs/results/arms.md): the controller's preset any_arm and the
-    # identifier's scaling auto reach the nodes through the scenario's parameters. Seed 4
-    # is the run whose hand-over whips the light wrist (joint 6, 1.6e-5 kg m^2) without
-    # the preset's bound: in process 1.11 rad worst error and diverged; with it 0.0147 rad
-    # RMS (floor 0.0125), worst 0.10 rad
-    scenario = load_scenario('arm_puma600').with_changes(
-        duration=5.0, seed=4, controller={'preset': 'any_arm'},
-        identifier={'overrides': {'scaling': 'auto'}})
+def test_the_default_configuration_holds_the_puma600_over_topics(tmp_path):
+    # nothing per arm (docs/results/arms.md): the arm scenario runs the nodes' defaults
+    # (the controller's default preset, the identifier's scaling auto), which reach the
+    # nodes through the scenario's parameters. Seed 4 is the run whose hand-over whips the
+    # light wrist (joint 6, 1.6e-5 kg m^2) without the default's probe_velocity_step: in
+    # process 1.11 rad worst error and diverged; with it 0.0147 rad RMS (floor 0.0125),
+    # worst 0.10 rad
+    scenario = load_scenario('arm_puma600').with_changes(duration=5.0, seed=4)
+    assert scenario.controller['preset'] == 'default'
     assert 'pd_kp' not in scenario.controller               # nothing tuned for the arm
+    assert scenario.identifier['overrides']['scaling'] == 'auto'
     metrics = run_experiment(scenario, tmp_path / 'run')['metrics']
     assert not metrics['diverged'], metrics
     assert metrics['max_true_position_error'] < 0.3, metrics

@@ -136,8 +136,8 @@ def test_computed_torque_uses_the_model():
 # -- start-up and supervision ----------------------------------------------------
 
 def test_startup_uses_the_safe_law_then_hands_over_blended():
-    cfg = ControllerConfig.from_dict({'startup_min_time': 0.05, 'blend_time': 0.05,
-                                      'supervisor': False})
+    cfg = ControllerConfig.from_dict({'preset': 'puma3', 'startup_min_time': 0.05,
+                                      'blend_time': 0.05, 'supervisor': False})
     ctrl = LoqController(cfg, _hold_reference())
     rng = np.random.default_rng(0)
     snap = _snapshot(rng)
@@ -155,7 +155,8 @@ def test_startup_uses_the_safe_law_then_hands_over_blended():
 
 
 def test_supervisor_falls_back_on_implausible_torque():
-    cfg = ControllerConfig.from_dict({'startup': False, 'supervisor_samples': 2, 'R': 0.0,
+    cfg = ControllerConfig.from_dict({'preset': 'puma3', 'startup': False,
+                                      'supervisor_samples': 2, 'R': 0.0,
                                       'dither_amplitude': 0.0})
     ctrl = LoqController(cfg, _sine_reference())
     snap = {'A': np.eye(3), 'B': 1e-9 * np.eye(3), 'C': np.zeros((3, 3)), 'E_o': np.zeros(3)}

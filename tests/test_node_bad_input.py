@@ -59,8 +59,10 @@ def test_identifier_skips_bad_measurements_keeps_weights_and_reports(launch, tes
     diagnostics = test_node.collect('/diagnostics', DiagnosticArray)
     publisher = test_node.publisher('/joint_states', JointState)
     clock = SimClock(test_node)
+    # unscaled: with the default scaling auto the weights stay as they are through the
+    # scaling's warm-up, and the update after the rejected samples would not show
     ident = launch('sernn_ident', 'sernn_ident', params_file=CONFIG_DIR / 'sernn_ident.yaml',
-                   params={'diagnostics_period': 0.01})
+                   params={'diagnostics_period': 0.01, 'scaling': 'none'})
     test_node.wait_for_publisher_match(publisher, timeout=30.0)
     test_node.wait_for_match(weights, timeout=30.0)
     good = [state(k, [0.1 * k, -0.05 * k, 0.02]) for k in range(3)]

@@ -80,7 +80,8 @@ def test_the_safe_law_starts_its_path_where_the_arm_is():
 
 
 def test_each_fallback_restarts_the_path_at_the_arm_without_a_bump():
-    cfg = ControllerConfig.from_dict({'startup': False, 'supervisor_samples': 2, 'R': 0.0,
+    cfg = ControllerConfig.from_dict({'preset': 'puma3', 'startup': False,
+                                      'supervisor_samples': 2, 'R': 0.0,
                                       'dither_amplitude': 0.0, 'safe_rejoin_bandwidth': 0.5})
     ctrl = LoqController(cfg, _sine_reference())
     snap = {'A': np.eye(3), 'B': 1e-9 * np.eye(3), 'C': np.zeros((3, 3)), 'E_o': np.zeros(3)}
@@ -125,7 +126,7 @@ def test_behind_the_rate_limit_only_the_bounded_law_catches_a_moving_reference(s
     # PD gains that hold behind the 20 Hz actuator at small errors (pd_soft3); from a
     # 2 rad/s start the plain law goes bang-bang at joint 1's limit and cycles with growing
     # amplitude through the rate limit; the bounded law with its rejoin path tracks
-    ctrl = dict(PD_SOFT_J3, preset='default', mode='pd', **safe)
+    ctrl = dict(PD_SOFT_J3, preset='puma3', mode='pd', **safe)
     m = run_scenario('thesis_7_4_1', seed=1, controller=ctrl, reference=SINES_AT_SPEED,
                      duration=6.0, sim=dict(ACTUATOR)).metrics
     if holds:

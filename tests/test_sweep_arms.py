@@ -4,19 +4,38 @@ import pytest
 
 from sernn_experiment.sweep import _run_one, _with_arm_tuning, per_arm
 
-ARM = {'preset': 'default', 'pd_kp': [10.0, 20.0], 'pd_kd': [1.0, 2.0],
-       'dither_amplitude': [0.1, 0.2], 'Q': [1.0, 1.0]}
+TUNED = {'pd_kp': [10.0, 20.0], 'pd_kd': [1.0, 2.0], 'dither_amplitude': [0.1, 0.2]}
 
 
-def test_arm_tuning_is_kept_unless_the_preset_sets_it():
-    pd = _with_arm_tuning({'preset': 'default', 'mode': 'pd'}, ARM)
-    assert pd == {'preset': 'default', 'mode': 'pd', 'pd_kp': [10.0, 20.0],
-                  'pd_kd': [1.0, 2.0], 'dither_amplitude': [0.1, 0.2]}     # Q: not tuning
-    thesis = _with_arm_tuning({'preset': 'thesis'}, ARM)
+def test_the_arm_tuning_replaces_the_puma3_gains_only_under_the_hand_tuned_presets():
+    pd = _with_arm_tuning({'preset': 'puma3', 'mode': 'pd'}, TUNED)
+    assert pd == {'preset': 'puma3', 'mode': 'pd', 'pd_kp': [10.0, 20.0],
+                  'pd_kd': [1.0, 2.0], 'dither_amplitude': [0.1, 0.2]}
+    thesis = _with_arm_tuning({'preset': 'thesis'}, TUNED)
     assert 'dither_amplitude' not in thesis        # the thesis law has no dither
     assert thesis['pd_kp'] == [10.0, 20.0]
     # an entry's own value wins over the arm's
-    assert _with_arm_tuning({'preset': 'default', 'pd_kp': 5.0}, ARM)['pd_kp'] == 5.0
+    assert _with_arm_tuning({'preset': 'puma3', 'pd_kp': 5.0}, TUNED)['pd_kp'] == 5.0
+    # nothing per arm: the default (and an entry without a preset) never takes them
+    assert _with_arm_tuning({'preset': 'default', 'mode': 'pd'}, TUNED) == {
+        'preset': 'default', 'mode': 'pd'}
+    assert _with_arm_tuning({'mode': 'pd'}, TUNED) == {'mode': 'pd'}
+
+
+def test_a_tuned_pd_section_is_validated_and_kept_by_the_scenario():
+    from sernn_experiment.scenario import load_scenario
+    arm = load_scenario('arm_ur5')
+    assert len(arm.tuned_pd['pd_kp']) == 6 and arm.controller['preset'] == 'default'
+    assert arm.with_changes(seed=3).tuned_pd == arm.tuned_pd
+    import pathlib
+    import yaml
+    d = yaml.safe_load(pathlib.Path(arm.source).read_text())
+    d['tuned_pd'] = {'Q': [1.0]}
+    with pytest.raises(ValueError, match=r"tuned_pd keys \['Q'\]"):
+        type(arm).from_dict(d)
+    d['tuned_pd'] = {'pd_kp': [-1.0]}
+    with pytest.raises(ValueError, match="tuned_pd: 'pd_kp'"):
+        type(arm).from_dict(d)
 
 
 def test_sweep_runs_an_arm_scenario_and_tabulates_it(tmp_path):
@@ -28,8 +47,7 @@ def test_sweep_runs_an_arm_scenario_and_tabulates_it(tmp_path):
         'sim': {'arm_model': 'urdf', 'robot_description': TWO_LINK,
                 'velocity_noise_variance': 0.01, 'payload_mass': 0.3,
                 'payload_pickup_time': 2.0},
-        'controller': {'preset': 'default', 'pd_kp': [600.0, 150.0], 'pd_kd': [20.0, 5.0],
-                       'dither_amplitude': [0.0]},
+        'tuned_pd': {'pd_kp': [600.0, 150.0], 'pd_kd': [20.0, 5.0], 'dither_amplitude': [0.0]},
         'reference': {'joints': [{'profile': 'hold'}] * 2}}))
     records = [_run_one((str(path), 'ref_relative_sines', c, 1, 4.0))
                for c in ('pd', 'computed_torque')]

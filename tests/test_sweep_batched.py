@@ -2,8 +2,9 @@
 
 With the single simulators as the arms (``--batched``, i.e. ``pinocchio``)
 every record's metrics equal the serial sweep's exactly; with the closed-form
-arms (``--batched closed_form``) they agree to rounding for PD (1e-9) and the default LOQ
-controller (1e-6), and within 1e-2 for the thesis law, whose dead-beat
+arms (``--batched closed_form``) they agree to rounding for PD (1e-9) and the LOQ
+controller with the PUMA 3's start-up (1e-6; the batched loop has no probed
+start-up), and within 1e-2 for the thesis law, whose dead-beat
 action on the learning identifier amplifies rounding (docs/performance.md,
 "Batched runs"); computed torque, which run_batch refuses, runs one by one
 and is exact.
@@ -15,9 +16,9 @@ import math
 from sernn_experiment import sweep
 
 SMALL = ['--conditions', '7.4.2', '--references', 'thesis_7_4_2', '--seeds', '2',
-         '--duration', '0.7', '--controllers', 'loq_default', 'loq_thesis', 'pd',
+         '--duration', '0.7', '--controllers', 'loq_puma3', 'loq_thesis', 'pd',
          'computed_torque', '--serial']
-TOLERANCE = {'pd': 1e-9, 'loq_default': 1e-6, 'loq_thesis': 1e-2, 'computed_torque': 0.0}
+TOLERANCE = {'pd': 1e-9, 'loq_puma3': 1e-6, 'loq_thesis': 1e-2, 'computed_torque': 0.0}
 
 
 def records(tmp_path, name, extra):
@@ -55,4 +56,4 @@ def test_batched_sweep_equals_serial_sweep(tmp_path, capsys):
     fast = differences(serial, records(tmp_path, 'closed_form', ['--batched', 'closed_form']))
     for controller, tolerance in TOLERANCE.items():
         assert fast[controller] <= tolerance, (controller, fast[controller])
-    assert fast['loq_default'] > 0.0         # another arm core: not the same numbers
+    assert fast['loq_puma3'] > 0.0         # another arm core: not the same numbers

@@ -11,16 +11,20 @@ sim:
   velocity_noise_variance: 0.01
   payload_mass: 0.6
   payload_pickup_time: 3.0
+# identifier and controller: the nodes' defaults (nothing per arm: the identifier scales its
+# signals, scaling auto; the controller's start-up, safe law and dither come from its own
+# measurements; docs/results/arms.md)
 identifier:
   preset: thesis_proposed
-  overrides: {network: single_layer, estimator: srls, vff_gamma_min: 0.95, vff_signal: averaged}
   y_des: reference
-# PD (the safe / start-up law, and the sweep's PD baseline) tuned once for this arm:
+controller:
+  preset: default
+# tuned_pd: the PD (the sweep's PD baseline, and the start-up / safe law of the puma3 and
+# thesis entries on this arm) tuned once for this arm, not used by the default controller:
 # kd_j = 0.3 D_jj(q0) / Ts, kp_j = 30/s kd_j (D: the arm's inertia matrix at the
 # initial position; kappa and omega picked from 0.1/0.3/0.6 x 10/30 on seed 1);
 # dither 0.02 kd_j (the PUMA 3 default's ratio on joints 1-2).
-controller:
-  preset: default
+tuned_pd:
   pd_kp: [477.0, 1400.0, 886.0, 861.0, 39.0, 48.8, 6.02]
   pd_kd: [15.9, 46.6, 29.5, 28.7, 1.3, 1.63, 0.201]
   dither_amplitude: [0.318, 0.932, 0.591, 0.574, 0.026, 0.0326, 0.00401]

@@ -1,8 +1,8 @@
 # Arm scenario for sernn-experiment sweep --conditions arm_puma3: the 3-joint arm of
 # Appendix A with velocity noise 0.01 and a payload of 20 % of the thesis's 2.3 kg
-# picked up at 3 s; the controller's defaults are its tuning (the PD 3000/6000/300,
-# 100/200/3 and the dither 2/4/0.2 were tuned for this arm).  The reference is
-# replaced by the sweep's.
+# picked up at 3 s; the controller's puma3 preset is its hand tuning (the PD
+# 3000/6000/300, 100/200/3 and the dither 2/4/0.2 were tuned for this arm), so it has no
+# tuned_pd section.  The reference is replaced by the sweep's.
 name: arm_puma3
 description: 3-joint PUMA of Appendix A, payload 0.46 kg (20 % of 2.3 kg) at 3 s; noise 0.01
 duration: 20.0
@@ -13,9 +13,11 @@ sim:
   velocity_noise_variance: 0.01
   payload_mass: 0.46
   payload_pickup_time: 3.0
+# identifier and controller: the nodes' defaults (nothing per arm: the identifier scales its
+# signals, scaling auto; the controller's start-up, safe law and dither come from its own
+# measurements; docs/results/arms.md)
 identifier:
   preset: thesis_proposed
-  overrides: {network: single_layer, estimator: srls, vff_gamma_min: 0.95, vff_signal: averaged}
   y_des: reference
 controller:
   preset: default

@@ -14,7 +14,7 @@ identifier:
   overrides: {network: single_layer, estimator: srls, vff_gamma_min: 0.95, vff_signal: averaged}
   y_des: reference
 controller:
-  preset: default
+  preset: puma3          # the start-up PD tuned by hand for this arm (the default: none)
 reference:
   name: sines_fast
   joints:

@@ -27,7 +27,7 @@ identifier:
               reset_period: 200}
   y_des: reference
 controller:
-  preset: default
+  preset: puma3          # the start-up PD tuned by hand for this arm (the default: none)
   pd_kp: [1500.0, 3000.0, 60.0]
   pd_kd: [50.0, 100.0, 0.6]
 reference:

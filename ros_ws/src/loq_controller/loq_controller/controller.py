@@ -9,9 +9,12 @@ Modes: ``loq`` (the law of :mod:`loq_controller.control_law` with the
 start-up measures of :mod:`loq_controller.startup`), ``pd`` (fixed gains, no
 model), ``computed_torque`` (oracle, needs the simulator's model object).
 
-Presets: ``default`` (every measure this package found useful, on) and
-``thesis`` (the pure law 7.4 as derived, every extension off).  Parameters
-given with a preset override it.
+Presets: ``default`` (nothing per arm: every measure this package found
+useful, the start-up, safe law and dither derived from the controller's own
+measurements), ``puma3`` (the start-up and safe PD tuned by hand for the
+thesis's PUMA 3: the default before the tenth session, kept by the thesis
+scenarios) and ``thesis`` (the pure law 7.4 as derived, every extension off).
+Parameters given with a preset override it.
 """
 
 import dataclasses
@@ -99,8 +102,9 @@ class ControllerConfig:
         (:mod:`.horizon_law`); 1 = one sample (thesis).
     pd_kp, pd_kd, pd_ki : list of float
         PD baseline gains (mode ``pd``, and the safe law with ``safe_law:
-        fixed``) [N m/rad], [N m s/rad], [N m/(rad s)]; the defaults are
-        tuned for the PUMA 3.
+        fixed``) [N m/rad], [N m s/rad], [N m/(rad s)]; 0 (default, with
+        ``startup_law: probed``): derived from the probe's measured inertia;
+        the ``puma3`` preset's are tuned by hand for the PUMA 3.
     safe_law : str
         ``fixed``: the safe law is the PD ``pd_kp``, ``pd_kd``;
         ``identified``: that PD in the start-up phase, after it (the
@@ -150,7 +154,7 @@ class ControllerConfig:
         ``startup_law: probed``, once the probe has stopped: the command's
         departure from the safe law per joint bounded to ``m_j v / Ts`` (m_j the
         probe's inertia), so that it changes the velocity by at most ``v`` [rad/s]
-        per sample more than the safe law would; 0 = off (default). Against a
+        per sample more than the safe law would; 0 = off. Against a
         hand-over on a badly identified light joint (docs/results/arms.md).
     pd_integral_limit : float
         Bound on the PID integral torque [N m].
@@ -235,8 +239,8 @@ class ControllerConfig:
     increment_weight: list = dataclasses.field(default_factory=lambda: [0.0])
     velocity_observer_gain: float = 0.5
     horizon: int = 1
-    pd_kp: list = dataclasses.field(default_factory=lambda: [3000.0, 6000.0, 300.0])
-    pd_kd: list = dataclasses.field(default_factory=lambda: [100.0, 200.0, 3.0])
+    pd_kp: list = dataclasses.field(default_factory=lambda: [0.0])
+    pd_kd: list = dataclasses.field(default_factory=lambda: [0.0])
     pd_ki: list = dataclasses.field(default_factory=lambda: [0.0])
     pd_integral_limit: float = 50.0
     ct_kp: list = dataclasses.field(default_factory=lambda: [400.0])
@@ -249,14 +253,14 @@ class ControllerConfig:
     safe_integral_gain: list = dataclasses.field(default_factory=lambda: [0.05])
     safe_integral_fraction: float = 0.5
     inertia_growth: float = 1.05
-    startup_law: str = 'fixed'
+    startup_law: str = 'probed'
     probe_floor: float = 1e-6
     probe_ramp_rate: float = 4.0
     probe_torque_fraction: float = 0.5
     probe_velocity: list = dataclasses.field(default_factory=lambda: [0.05])
     probe_estimator: str = 'integrated'
     probe_precision: float = 0.3
-    probe_velocity_step: float = 0.0
+    probe_velocity_step: float = 1.0
     startup: bool = True
     startup_min_time: float = 0.3
     startup_error_threshold: float = 0.3
@@ -271,8 +275,8 @@ class ControllerConfig:
     torque_rate_limit: float = 0.0
     weight_filter_time: float = 0.0
     b_min_singular_ratio: float = 0.01
-    dither_amplitude: list = dataclasses.field(default_factory=lambda: [2.0, 4.0, 0.2])
-    dither_velocity: list = dataclasses.field(default_factory=lambda: [0.0])
+    dither_amplitude: list = dataclasses.field(default_factory=lambda: [0.0])
+    dither_velocity: list = dataclasses.field(default_factory=lambda: [0.005])
     dither_torque_fraction: float = 0.02
     dither_time: float = 0.0
     dither_seed: int = 0
@@ -305,7 +309,7 @@ class ControllerConfig:
         Parameters
         ----------
         d : dict or None
-            Parameters; the key ``preset`` (``default`` or ``thesis``) selects
+            Parameters; the key ``preset`` (a name of :data:`PRESETS`) selects
             the base values the others override.
         preset : str, optional
             Same as ``d['preset']``.
@@ -337,11 +341,24 @@ class ControllerConfig:
         return dataclasses.asdict(self)
 
 
-#: Named parameter sets.  ``thesis``: the pure law of eq. 7.4 (as derived),
-#: with the thesis's own readings; every extension off.
+#: The start-up and safe PD, and the dither, tuned by hand for the thesis's PUMA 3
+#: (the default up to the ninth session; the thesis scenarios keep it).
+PUMA3 = {
+    'startup_law': 'fixed', 'pd_kp': [3000.0, 6000.0, 300.0], 'pd_kd': [100.0, 200.0, 3.0],
+    'dither_amplitude': [2.0, 4.0, 0.2], 'dither_velocity': 0.0, 'probe_velocity_step': 0.0,
+}
+
+#: Named parameter sets.  ``default``: the dataclass's values, nothing per arm (issue 12,
+#: docs/results/arms.md: the probed start-up, the safe law and the dither from the
+#: controller's own measurements, the hand-over bounded through the probe's inertia; with
+#: the identifier's scaling auto, its node default).  ``puma3``: :data:`PUMA3`.
+#: ``thesis``: the pure law of eq. 7.4 (as derived), with the thesis's own readings; every
+#: extension off (on the ``puma3`` values, as before the default changed).
 PRESETS = {
     'default': {},
+    'puma3': PUMA3,
     'thesis': {
+        **PUMA3,
         'startup': False, 'supervisor': False, 'clip_torque': False,
         'torque_rate_limit': 0.0, 'b_min_singular_ratio': 0.0, 'weight_filter_time': 0.0,
         'dither_amplitude': 0.0, 'reference_prediction': 'euler',
@@ -349,13 +366,8 @@ PRESETS = {
         'velocity_approach': 1.0, 'increment_weight': 0.0, 'velocity_observer_gain': 1.0,
         'horizon': 1,
     },
-    # nothing per arm (issue 12, docs/results/arms.md): the probed start-up, the safe law
-    # and the dither from the controller's own measurements, the hand-over bounded
-    # through the probe's inertia; pair it with the identifier's scaling: auto
-    'any_arm': {
-        'startup_law': 'probed', 'pd_kp': 0.0, 'pd_kd': 0.0, 'dither_amplitude': 0.0,
-        'dither_velocity': 0.005, 'probe_velocity_step': 1.0,
-    },
+    # the ninth session's name of what is now the default (kept for configs that name it)
+    'any_arm': {},
 }
 
 

@@ -15,7 +15,7 @@ from sernn_node_common.parameter_table import STATISTICS_FILE, ParameterSpec
 from .delay_compensation import DELAY_COMPENSATIONS, DELAY_TRUSTS
 
 MODES = ('loq', 'pd', 'computed_torque')
-PRESET_NAMES = ('default', 'thesis', 'any_arm')
+PRESET_NAMES = ('default', 'puma3', 'thesis', 'any_arm')
 
 
 def _spec(name, kind, description, **allowed):
@@ -69,9 +69,9 @@ CONFIG_PARAMETERS = (
           'torque-change weight increment_weight over a plan of N torques and sends the first '
           '(horizon_law.py); 1 = one sample (thesis)', low=1, high=100),
     _spec('pd_kp', 'double_array', 'PD proportional gains [N m/rad] (mode pd; the safe law '
-          'with safe_law fixed); tuned per arm', **NON_NEGATIVE),
+          'with safe_law fixed); 0 with startup_law probed: from the probe', **NON_NEGATIVE),
     _spec('pd_kd', 'double_array', 'PD derivative gains [N m s/rad] (mode pd; the safe law '
-          'with safe_law fixed); tuned per arm', **NON_NEGATIVE),
+          'with safe_law fixed); 0 with startup_law probed: from the probe', **NON_NEGATIVE),
     _spec('pd_ki', 'double_array', 'safe law / PD integral gains [N m/(rad s)]', **NON_NEGATIVE),
     _spec('safe_law', 'string', 'fixed: the safe law is the PD pd_kp, pd_kd; identified: '
           'that PD in the start-up phase, after it (fallbacks) gains from the identified model '
@@ -164,9 +164,11 @@ CONFIG_PARAMETERS = (
 
 NODE_PARAMETERS = (
     ParameterSpec('preset', 'string', 'default',
-                  'controller preset: default (every start-up measure found useful), '
-                  'thesis (the pure law of eq. 7.4) or any_arm (nothing per arm: the probed '
-                  'start-up; with the identifier\'s scaling auto)', choices=PRESET_NAMES),
+                  'controller preset: default (nothing per arm: the probed start-up, safe '
+                  'law and dither from the controller\'s own measurements; with the '
+                  'identifier\'s scaling auto), puma3 (the start-up PD tuned by hand for the '
+                  'thesis\'s PUMA 3), thesis (the pure law of eq. 7.4) or any_arm (= default)',
+                  choices=PRESET_NAMES),
     ParameterSpec('reference_file', 'string', '',
                   'YAML file with a "reference:" mapping (a scenario file works); '
                   'empty: hold the initial position'),

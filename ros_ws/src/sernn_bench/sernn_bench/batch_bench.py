@@ -1,6 +1,6 @@
 """``sernn-bench batch``: samples/s of batched runs beside the single-run in-process loop.
 
-``sernn-bench batch [--duration S] [--sizes 1,10,100,1000] [--controller default|thesis|pd]
+``sernn-bench batch [--duration S] [--sizes 1,10,100,1000] [--controller puma3|thesis|pd]
 [--repeats R] [--out FILE]``
 
 For each batch size S, in one command and interleaved so that load on the
@@ -27,8 +27,8 @@ import time
 import numpy as np
 
 SCENARIO = 'thesis_7_4_2'
-CONTROLLERS = {'default': {'preset': 'default'}, 'thesis': {'preset': 'thesis'},
-               'pd': {'preset': 'default', 'mode': 'pd'}}
+CONTROLLERS = {'puma3': {'preset': 'puma3'}, 'thesis': {'preset': 'thesis'},
+               'pd': {'preset': 'puma3', 'mode': 'pd'}}
 GOAL_SINGLE, GOAL_BATCH, GOAL_BATCH_RUNS = 10_000, 1_000_000, 1000
 
 
@@ -144,9 +144,10 @@ def add_parser(sub):
                     help='sim seconds per run (default 1: 100 samples)')
     bp.add_argument('--sizes', default='1,10,100,1000',
                     help='comma-separated batch sizes (default 1,10,100,1000)')
-    bp.add_argument('--controller', default='default', choices=sorted(CONTROLLERS),
-                    help="LOQ controller preset 'default' (the scenario's, default), the "
-                    "thesis law 'thesis', or the PD baseline 'pd'")
+    bp.add_argument('--controller', default='puma3', choices=sorted(CONTROLLERS),
+                    help="LOQ controller preset 'puma3' (the scenario's, default; the batched "
+                    "loop has no probed start-up), the thesis law 'thesis', or the PD "
+                    "baseline 'pd'")
     bp.add_argument('--repeats', type=int, default=3,
                     help='single runs per size, median (default 3)')
     bp.add_argument('--out', default=None, help='JSON file for the rows')

@@ -29,7 +29,12 @@ Layout (every section optional except ``reference``)::
                                    # 'commanded' (the saturated command; in process
                                    # only: the sernn_ident node reads /joint_states)
     controller:                    # loq_controller ControllerConfig parameters
-      preset: default              # or thesis
+      preset: default              # or puma3, thesis
+    tuned_pd:                      # optional: a PD tuned by hand for this arm
+      pd_kp: [...]                 # (pd_kp, pd_kd, pd_ki, dither_amplitude); not
+                                   # used by this scenario's controller, but by the
+                                   # sweep's hand-tuned entries (mode pd, presets
+                                   # puma3 and thesis) in place of the PUMA 3's
     reference:                     # loq_controller.references
       name: sines_fast
       relative_to: joint_limits    # optional: angles as fractions of the half
@@ -59,7 +64,9 @@ import numpy as np
 import yaml
 
 _SECTIONS = ('name', 'description', 'duration', 'seed', 'sim', 'identifier', 'controller',
-             'reference')
+             'tuned_pd', 'reference')
+#: Controller keys of a ``tuned_pd`` section: the gains a user tunes by hand for an arm.
+TUNED_PD_KEYS = ('pd_kp', 'pd_kd', 'pd_ki', 'dither_amplitude')
 _IDENT_KEYS = ('preset', 'initial_weights', 'initial_weights_scale', 'overrides', 'y_des',
                'weight_limit', 'covariance_trace_limit', 'input_signal')
 _IDENT_POSITIVE = ('initial_weights_scale', 'weight_limit', 'covariance_trace_limit')
@@ -133,6 +140,9 @@ class Scenario:
         ``preset``, ``initial_weights``, ``overrides``, ``y_des``.
     controller : dict
         ControllerConfig parameters (consistency keys filled in).
+    tuned_pd : dict
+        The arm's hand-tuned PD (:data:`TUNED_PD_KEYS`), for the sweep's
+        hand-tuned baselines; empty when the scenario has none.
     reference : dict
         As written (radians, or ``relative_to: joint_limits``; the cores get
         :meth:`absolute_reference`).
@@ -147,6 +157,7 @@ class Scenario:
     controller: dict
     reference: dict
     description: str = ''
+    tuned_pd: dict = field(default_factory=dict)
     source: str = field(default='', repr=False)
 
     def absolute_reference(self):
@@ -198,6 +209,7 @@ class Scenario:
                 'duration': self.duration, 'seed': self.seed,
                 'sim': copy.deepcopy(self.sim), 'identifier': copy.deepcopy(self.identifier),
                 'controller': copy.deepcopy(self.controller),
+                'tuned_pd': copy.deepcopy(self.tuned_pd),
                 'reference': copy.deepcopy(self.reference)}
 
     @classmethod
@@ -277,6 +289,14 @@ class Scenario:
         if ctrl_cfg.position_source == 'measured' and not sim_cfg.publish_position:
             raise ValueError("controller.position_source='measured' is not allowed without "
                              'sim.publish_position: true (the encoder option of the sim)')
+        tuned = _mapping(d, 'tuned_pd')
+        bad = sorted(set(tuned) - set(TUNED_PD_KEYS))
+        if bad:
+            raise ValueError(f'tuned_pd keys {bad} are not allowed; expected a subset of '
+                             f'{list(TUNED_PD_KEYS)}')
+        probe = {k: v for k, v in ctrl.items() if k != 'preset'}
+        _in_section('tuned_pd', ControllerConfig.from_dict,
+                    dict(probe, preset='puma3', mode='pd', **tuned))   # validate
 
         from loq_controller.references import Reference, resolve_limits
         try:
@@ -290,7 +310,7 @@ class Scenario:
             _check_within_limits(reference, arm, float(duration))
         return cls(name=str(d.get('name', Path(source).stem or 'scenario')),
                    duration=float(duration), seed=seed, sim=sim, identifier=ident,
-                   controller=ctrl, reference=copy.deepcopy(d['reference']),
+                   controller=ctrl, tuned_pd=tuned, reference=copy.deepcopy(d['reference']),
                    description=str(d.get('description', '')), source=str(source))
 
 

@@ -7,17 +7,19 @@
 
 * conditions: ``7.4.1`` and ``7.4.2`` (simulator and identifier sections of
   ``thesis_7_4_1.yaml`` / ``thesis_7_4_2.yaml``), or any scenario file (name
-  or path) whose sim section names an arm, e.g. ``arm_ur5`` (its sim,
-  identifier and controller sections: the arm's hand-tuned PD is the ``pd``
-  baseline); ``sweep.md`` then adds a per-arm table;
+  or path) whose sim section names an arm, e.g. ``arm_ur5`` (its sim and
+  identifier sections; its ``tuned_pd`` gains replace the PUMA 3's under the
+  hand-tuned entries: the ``pd`` baseline, ``loq_puma3``); ``sweep.md`` then
+  adds a per-arm table;
 * references given ``relative_to: joint_limits`` serve every arm;
 * references: the ``reference`` sections of the five scenario files
   ``REFERENCES`` (each run under both conditions);
-* controllers: ``CONTROLLERS`` (LOQ default, LOQ thesis pure law, PD,
-  computed torque); ``--ablation`` adds ``ABLATIONS`` (the pure law plus
-  one measure, the default minus one measure, the thesis's identifier
-  reading; an entry's ``_identifier`` key holds identifier overrides, its
-  ``_input_signal`` the identifier's input, ``_sim`` simulator changes);
+* controllers: ``CONTROLLERS`` (LOQ default, LOQ with the hand-tuned
+  start-up PD, LOQ thesis pure law, PD, computed torque); ``--ablation``
+  adds ``ABLATIONS`` (the pure law plus one measure, the hand-tuned
+  default minus one measure, the thesis's identifier reading; an entry's
+  ``_identifier`` key holds identifier overrides, its ``_input_signal`` the
+  identifier's input, ``_sim`` simulator changes);
   the catalogue is data, in :mod:`sernn_experiment.sweep_catalogue`;
 * seeds 1..N (noise, initial weights, dither).
 
@@ -60,16 +62,22 @@ TABLE = (('rms_true_position', 'rad'), ('rms_estimated_position', 'rad'),
 SMOOTHNESS = ('du_rms', 'power_above', 'limit_fraction')
 
 
-#: Controller keys an arm scenario tunes for its arm (kept under every catalogue entry
-#: whose preset does not set them).
-ARM_TUNING = ('pd_kp', 'pd_kd', 'pd_ki', 'dither_amplitude')
+#: Presets with gains tuned by hand (for the PUMA 3): on a scenario with a ``tuned_pd``
+#: section, the arm's own tuning replaces the PUMA 3's under them.  Under ``default`` (nothing
+#: per arm) it is never used.
+TUNED_PRESETS = ('puma3', 'thesis')
 
 
-def _with_arm_tuning(ctrl, arm_controller):
-    """Catalogue entry ``ctrl`` with the arm scenario's tuned keys its preset leaves open."""
-    from loq_controller.controller import PRESETS
-    preset = PRESETS.get(ctrl.get('preset', 'default'), {})
-    kept = {k: v for k, v in arm_controller.items() if k in ARM_TUNING and k not in preset}
+def _with_arm_tuning(ctrl, tuned_pd):
+    """Catalogue entry ``ctrl`` with the scenario's ``tuned_pd`` gains, where its preset is
+    one of :data:`TUNED_PRESETS` and neither the entry nor the preset's own law (the thesis
+    law has no dither) sets them."""
+    from loq_controller.controller import PRESETS, PUMA3
+    name = ctrl.get('preset', 'default')
+    if name not in TUNED_PRESETS:
+        return dict(ctrl)
+    fixed = {k for k, v in PRESETS[name].items() if k not in PUMA3 or PUMA3[k] != v}
+    kept = {k: v for k, v in tuned_pd.items() if k not in fixed}
     return dict(kept, **ctrl)
 
 
@@ -91,9 +99,12 @@ def _scenario(task):
     condition, reference, controller, seed, duration = task
     base = load_scenario(CONDITIONS.get(condition, condition))
     ref = load_scenario(reference).reference
-    ctrl = dict(ALL_CONTROLLERS[controller])
-    if condition not in CONDITIONS:
-        ctrl = _with_arm_tuning(ctrl, base.controller)
+    ctrl = _with_arm_tuning(ALL_CONTROLLERS[controller], base.tuned_pd)
+    if ctrl.get('preset') in TUNED_PRESETS and not base.tuned_pd \
+            and base.controller['n_joints'] != 3:
+        raise ValueError(f'{controller} is tuned by hand (for the PUMA 3): the scenario '
+                         f"{condition} needs a tuned_pd section (pd_kp, pd_kd, "
+                         f"dither_amplitude for its {base.controller['n_joints']} joints)")
     ident = identifier_changes(ctrl)
     sim = ctrl.pop('_sim', None)
     return base.with_changes(seed=seed, reference=ref, duration=duration, controller=ctrl,
@@ -453,7 +464,7 @@ def main(argv=None):
     if not args.from_json:
         sweep_engine.check(args)
     if args.payload_effect:
-        controllers = args.controllers or ['loq_default', 'pd', 'computed_torque']
+        controllers = args.controllers or ['loq_default', 'loq_puma3', 'pd', 'computed_torque']
         tasks = [(ref, c, seed, min(args.duration, 6.0)) for c in controllers
                  for ref in args.references for seed in range(1, args.seeds + 1)]
         out = Path(args.out)

@@ -18,7 +18,8 @@ PARAMETERS = (
     S('preset', 'string', 'thesis_proposed',
       'identifier options: a preset name in config/presets/ or a YAML path'),
     S('preset_overrides', 'string',
-      '{network: single_layer, estimator: srls, vff_gamma_min: 0.95, vff_signal: averaged}',
+      '{network: single_layer, estimator: srls, vff_gamma_min: 0.95, vff_signal: averaged, '
+      'scaling: auto}',
       "options that replace the preset's, as a YAML mapping in a string, e.g. "
       '"{network: single_layer, estimator: srls}"'),
     S('scaling', 'string', '',
