@@ -176,8 +176,8 @@ class SernnIdentNode(Node):
         c = self.config
         self.get_logger().info(
             f"preset {self.params['preset']!r}: {c.network}, {c.estimator}, {c.forgetting} "
-            f'forgetting ({c.vff_signal} signal), reset every {c.reset_period}; '
-            'waiting for /joint_states')
+            f'forgetting ({c.vff_signal} signal), reset every {c.reset_period}, scaling '
+            f'{c.scaling}; waiting for /joint_states')
 
     # -- parameters ----------------------------------------------------------
 
