@@ -119,6 +119,10 @@ ABLATIONS = {
     'loq_any_arm': {'preset': 'any_arm', '_identifier': {'scaling': 'auto'}},
     'loq_any_arm+encoders': {'preset': 'any_arm', 'position_source': 'measured',
                              '_sim': ENCODERS, '_identifier': {'scaling': 'auto'}},
+    # the same with more weight on the (now measured) position: rho 30 instead of 20
+    'loq_any_arm+encoders+rho30': {'preset': 'any_arm', 'position_source': 'measured',
+                                   'rho': 30.0, '_sim': ENCODERS,
+                                   '_identifier': {'scaling': 'auto'}},
     'loq_probed_one_step': {'preset': 'puma3', 'startup_law': 'probed', 'dither_amplitude': 0.0,
                             'dither_velocity': 0.005, 'pd_kp': 0.0, 'pd_kd': 0.0,
                             'probe_estimator': 'one_step', 'probe_precision': 1.0,
