@@ -38,6 +38,20 @@ def test_a_tuned_pd_section_is_validated_and_kept_by_the_scenario():
         type(arm).from_dict(d)
 
 
+def test_an_arm_without_tuned_pd_runs_the_default_and_asks_for_it_under_the_pd(tmp_path):
+    # a user's own arm: nothing tuned, so the scenario loads and the default runs; the
+    # hand-tuned baselines name the missing section instead of the PUMA 3's gains
+    import yaml
+    from sernn_experiment.sweep import _scenario
+    from test_urdf_arm import TWO_LINK
+    path = tmp_path / 'arm_two_link.yaml'
+    path.write_text(yaml.safe_dump({'sim': {'arm_model': 'urdf', 'robot_description': TWO_LINK},
+                                    'reference': {'joints': [{'profile': 'hold'}] * 2}}))
+    assert _scenario((str(path), 'ref_relative_sines', 'loq_default', 1, 1.0)).tuned_pd == {}
+    with pytest.raises(ValueError, match='needs a tuned_pd section'):
+        _scenario((str(path), 'ref_relative_sines', 'pd', 1, 1.0))
+
+
 def test_sweep_runs_an_arm_scenario_and_tabulates_it(tmp_path):
     """A 2-joint URDF arm with a limit-relative reference: each baseline tracks, per-arm row."""
     import yaml

@@ -294,10 +294,10 @@ class Scenario:
         if bad:
             raise ValueError(f'tuned_pd keys {bad} are not allowed; expected a subset of '
                              f'{list(TUNED_PD_KEYS)}')
-        # validate: the gains as the hand-tuned PD baseline would run them on this arm
-        ctrl_keys = {k: v for k, v in ctrl.items() if k != 'preset'}
-        _in_section('tuned_pd', ControllerConfig.from_dict,
-                    dict(ctrl_keys, preset='puma3', mode='pd', **tuned))
+        if tuned:   # the gains as the hand-tuned PD baseline would run them on this arm
+            ctrl_keys = {k: v for k, v in ctrl.items() if k != 'preset'}
+            _in_section('tuned_pd', ControllerConfig.from_dict,
+                        dict(ctrl_keys, preset='puma3', mode='pd', **tuned))
 
         from loq_controller.references import Reference, resolve_limits
         try:

@@ -100,8 +100,9 @@ def _scenario(task):
     base = load_scenario(CONDITIONS.get(condition, condition))
     ref = load_scenario(reference).reference
     ctrl = _with_arm_tuning(ALL_CONTROLLERS[controller], base.tuned_pd)
+    from loq_controller.controller import PUMA3
     if ctrl.get('preset') in TUNED_PRESETS and not base.tuned_pd \
-            and base.controller['n_joints'] != 3:
+            and base.controller['n_joints'] != len(PUMA3['pd_kp']):
         raise ValueError(f'{controller} is tuned by hand (for the PUMA 3): the scenario '
                          f"{condition} needs a tuned_pd section (pd_kp, pd_kd, "
                          f"dither_amplitude for its {base.controller['n_joints']} joints)")
