@@ -56,6 +56,11 @@
     viscous_friction: [0.0, 0.0, 0.0]
     # Coulomb friction torques [N m] (tau_f = -F sign(qd)), 1 or n values (URDF: friction)
     coulomb_friction: [0.0, 0.0, 0.0]
+    # 'implicit' = damping and Coulomb friction as a backward-Euler velocity update after each
+    # integration step, friction set-valued (stable for any damping; docs/arm_model.md);
+    # 'explicit' = inside the integrator's acceleration (unstable when damping / inertia is
+    # large: xArm7, Z1); the same without friction
+    friction_integration: implicit
     # external disturbance torque [N m] added at the joints, 1 or n values
     disturbance_torque: [0.0, 0.0, 0.0]
     # disturbance on from this time [s]

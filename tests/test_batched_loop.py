@@ -263,7 +263,8 @@ def test_compiled_arms_kernel_equals_numpy_arms():
         configs = [SimulatorConfig.from_dict({
             'noise_seed': s, 'velocity_noise_variance': 0.01, 'payload_mass': 2.3,
             'payload_pickup_time': 0.1, 'coulomb_friction': [1.0, 2.0, 0.5],
-            'viscous_friction': [0.5], 'integrator': integrator, 'duration': 1.0})
+            'viscous_friction': [0.5], 'friction_integration': 'explicit',
+            'integrator': integrator, 'duration': 1.0})
             for s in (1, 2)]
         numpy_arms, compiled = BatchedArms(configs), BatchedArms(configs, kernel='numba')
         rng = np.random.default_rng(5)

@@ -4,7 +4,9 @@
   3-joint model and the closed form of Appendix A;
 * one thesis-Euler step (substeps 1: ``qd+ = qd + a Ts``) of the simulator
   gives an acceleration whose inverse dynamics (RNEA on a model the test
-  parses itself) is the applied torque less the URDF's damping and friction;
+  parses itself) is the applied torque less the URDF's damping and friction
+  (``friction_integration: explicit``), and with the default implicit friction
+  the rigid-body step followed by the friction law at the step's end;
 * zero torque and no friction conserve energy (RK4);
 * limits, damping, friction, locked fingers and the payload link come from the URDF.
 
@@ -141,7 +143,7 @@ def _step_satisfies_inverse_dynamics(params, xml):
         config = SimulatorConfig.from_dict(dict(
             params, integrator='euler', substeps=1, initial_position=q.tolist(),
             initial_velocity=v.tolist(), velocity_noise_variance=0.0,
-            payload_pickup_time=-1.0))
+            payload_pickup_time=-1.0, friction_integration='explicit'))
         sim = ArmSimulator(config)
         tau = 0.2 * config.effort_limit * np.sin(np.arange(1, n + 1))
         sim.step(tau)
@@ -151,6 +153,22 @@ def _step_satisfies_inverse_dynamics(params, xml):
                                    atol=1e-8 * np.abs(tau).max())
         # and the position update of eq. 2.46
         np.testing.assert_allclose(sim.q, q + v * sim.Ts + 0.5 * a * sim.Ts ** 2, atol=1e-12)
+        # implicit friction (the default): the rigid-body step, then at q+ the friction
+        # acts on the new velocity: D(q+) (qd+ - qd_free) / Ts = -b qd+ - F sign(qd+)
+        implicit = ArmSimulator(SimulatorConfig.from_dict(dict(
+            config.to_dict(), friction_integration='implicit')))
+        implicit.step(tau)
+        a_free = pin.aba(model, data, q, v, tau)
+        np.testing.assert_allclose(implicit.q, q + v * sim.Ts + 0.5 * a_free * sim.Ts ** 2,
+                                   atol=1e-12)
+        D = pin.crba(model, data, implicit.q)
+        D = np.triu(D) + np.triu(D, 1).T
+        v_next, v_free = implicit.qd, v + a_free * sim.Ts
+        assert np.all(v_next != 0)                         # these configurations slip
+        np.testing.assert_allclose(
+            D @ (v_next - v_free) / sim.Ts,
+            -config.viscous_friction * v_next - config.coulomb_friction * np.sign(v_next),
+            atol=1e-8 * np.abs(tau).max())
 
 
 def test_step_of_urdf_arm_satisfies_rnea_of_the_same_urdf():

@@ -47,6 +47,11 @@ def check_supported(config):
         if value not in allowed:
             raise ValueError(f'batched simulator: sim.{key}={value!r} is not supported; '
                              f'supported: {", ".join(map(repr, allowed))}')
+    # the batched arms integrate friction inside the acceleration only
+    if config.friction_integration == 'implicit' and (
+            np.any(config.viscous_friction) or np.any(config.coulomb_friction)):
+        raise ValueError("batched simulator: sim.friction_integration='implicit' with "
+                         "friction is not supported; supported: 'explicit' (or no friction)")
 
 
 def grouped_constants(payload, params=APPENDIX_A):

@@ -18,6 +18,7 @@ from sernn_node_common.parameter_table import ParameterError, ParameterSpec, che
 
 from .arm_model import BUILT_IN_ARMS, describe_arm
 from .integrators import INTEGRATORS
+from .joint_friction import FRICTION_INTEGRATIONS
 from .urdf_arm import EXAMPLE_ROBOTS
 
 #: Values of ``arm_model``: built in, 'urdf' (robot_description / urdf_path), by name.
@@ -111,6 +112,12 @@ def parameter_specs(arm_model='puma3', arm=None):
         S('coulomb_friction', 'double_array', _short(arm.friction),
           'Coulomb friction torques [N m] (tau_f = -F sign(qd)), 1 or n values '
           '(URDF: friction)', low=0.0, high=1e4),
+        S('friction_integration', 'string', 'implicit',
+          "'implicit' = damping and Coulomb friction as a backward-Euler velocity update "
+          "after each integration step, friction set-valued (stable for any damping; "
+          "docs/arm_model.md); 'explicit' = inside the integrator's acceleration (unstable "
+          "when damping / inertia is large: xArm7, Z1); the same without friction",
+          choices=FRICTION_INTEGRATIONS),
         S('disturbance_torque', 'double_array', [0.0],
           'external disturbance torque [N m] added at the joints, 1 or n values',
           low=-1e4, high=1e4),
@@ -206,6 +213,7 @@ class SimulatorConfig:
     payload_release_time: float = None
     viscous_friction: np.ndarray = None
     coulomb_friction: np.ndarray = None
+    friction_integration: str = None
     disturbance_torque: np.ndarray = None
     disturbance_start_time: float = None
     disturbance_end_time: float = None

@@ -14,7 +14,9 @@ Sample k covers ``[k Ts, (k+1) Ts)``.  :meth:`ArmSimulator.step` takes u(k):
 3. integration over Ts with tau held (zero-order hold) of
    ``a = D^-1 (tau + tau_dist - b qd - F sign(qd) - C - G)`` (eq. 2.44 plus
    friction), by RK4 with ``substeps`` steps (default) or the thesis's Euler
-   (eq. 2.45-2.46);
+   (eq. 2.45-2.46); with ``friction_integration: implicit`` (default) the
+   friction terms act after each step as an implicit velocity update
+   (:mod:`puma_sim.joint_friction`), stable for any damping;
 4. ``k += 1`` and the measurement noise of the new sample is drawn once:
    ``qd_m(k) = qd(k) + N(k)``, ``N ~ N(0, sigma^2 I)`` (eq. 2.47).
 
@@ -33,6 +35,7 @@ from .actuator import Actuator, rate_limits
 from .arm_model import make_arm
 from .config import SimulatorConfig
 from .integrators import integrate
+from .joint_friction import dissipate
 
 __all__ = ['ArmSimulator', 'SimulatorConfig', 'clock_seed']
 
@@ -98,6 +101,9 @@ class ArmSimulator:
                                   rate_limits(c.actuator_rate_limit, c.actuator_slew_time,
                                               c.effort_limit))
                          if c.actuator_model else None)
+        # without damping and friction both rules are the same integration (bit for bit)
+        self._implicit_friction = c.friction_integration == 'implicit' and bool(
+            np.any(c.viscous_friction) or np.any(c.coulomb_friction))
         self.k = 0
         self.saturation_count = 0
         self.saturation_per_joint = np.zeros(self.n, dtype=int)
@@ -213,7 +219,7 @@ class ArmSimulator:
         b, F = c.viscous_friction, c.coulomb_friction
 
         self._commanded = applied
-        if self.actuator is None:
+        if self.actuator is None and not self._implicit_friction:
             def accel(q, qd):
                 return self.model.forward_dynamics(q, qd, tau_total - b * qd - F * np.sign(qd))
 
@@ -224,16 +230,32 @@ class ArmSimulator:
             h = self.Ts / c.substeps
             received = np.zeros(self.n)
             for _ in range(c.substeps):
-                _, mean = self.actuator.advance(applied, h)
+                if self.actuator is None:
+                    mean = applied
+                else:
+                    _, mean = self.actuator.advance(applied, h)
                 received += mean / c.substeps
-
-                def accel(q, qd, tau=mean + tau_dist):
-                    return self.model.forward_dynamics(q, qd, tau - b * qd - F * np.sign(qd))
-
-                self._q, self._qd = integrate(accel, self._q, self._qd, h, c.integrator, 1)
-            applied = received
+                self._integrate_substep(mean + tau_dist, h)
+            if self.actuator is not None:
+                applied = received
         self._applied = applied
         self._advance()
+
+    def _integrate_substep(self, tau, h):
+        """Advance (q, qd) by ``h`` under ``tau`` with the joints' friction (config's rule)."""
+        c = self.config
+        b, F = c.viscous_friction, c.coulomb_friction
+        if self._implicit_friction:
+            def accel(q, qd):
+                return self.model.forward_dynamics(q, qd, tau)
+
+            self._q, self._qd = integrate(accel, self._q, self._qd, h, c.integrator, 1)
+            self._qd = dissipate(self.model.inertia(self._q), self._qd, h, b, F)
+        else:
+            def accel(q, qd):
+                return self.model.forward_dynamics(q, qd, tau - b * qd - F * np.sign(qd))
+
+            self._q, self._qd = integrate(accel, self._q, self._qd, h, c.integrator, 1)
 
     def step_braked(self):
         """Advance one sample with the joint brakes engaged: qd = 0, q held, no torque."""
