@@ -6,7 +6,7 @@
     # arm: 'puma3' = the 3-joint closed form of thesis Appendix A (plant of ch. 7); 'puma600'
     # = the six-joint PUMA 600 of chapter 2 (tables 2.2-2.4); 'urdf' = the URDF of
     # robot_description or urdf_path; or a robot of example-robot-data
-    # (requirements/arms.txt): ur3, ur5, ur10, panda, xarm7, z1
+    # (requirements/arms.txt): ur3, ur5, ur10, panda, xarm7, z1, kinova
     arm_model: puma3
     # arm_model 'urdf': the URDF XML (fixed base; non-revolute joints are locked)
     robot_description: ''

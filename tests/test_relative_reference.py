@@ -27,11 +27,15 @@ def test_angles_scale_with_the_half_range_and_joints_cycle():
     assert yaml.safe_load(yaml.safe_dump(spec)) == spec       # plain floats (node files)
 
 
-def test_reference_in_radians_is_unchanged_and_infinite_limits_are_refused():
+def test_reference_in_radians_is_unchanged_and_unlimited_joints_count_one_turn():
     plain = {'joints': [{'profile': 'hold'}]}
     assert resolve_limits(plain, [-np.inf], [np.inf]) is plain
-    with pytest.raises(ValueError, match='finite position limits'):
-        resolve_limits(SPEC, [-np.inf, -1.0], [np.inf, 1.0])
+    # a joint without limits (URDF continuous) takes the half range pi
+    spec = resolve_limits(SPEC, [-np.inf, -1.0], [np.inf, 1.0])
+    assert spec['joints'][0]['amplitude'] == pytest.approx(0.1 * np.pi)
+    assert spec['joints'][1]['points'][1][1] == pytest.approx(-0.2)
+    with pytest.raises(ValueError, match='lower < upper'):
+        resolve_limits(SPEC, [1.0, -1.0], [0.5, 1.0])
 
 
 def test_one_reference_file_serves_arms_of_2_and_3_joints():

@@ -111,11 +111,38 @@ def test_urdf_limits_friction_fingers_come_from_the_urdf():
                                -g * 1.5 * np.array([L1 + L2, L2]), rtol=1e-12)
 
 
+def test_continuous_joint_is_a_revolute_one_without_position_limits():
+    xml = TWO_LINK.replace('type="revolute"', 'type="continuous"', 1)
+    config = SimulatorConfig.from_dict({'arm_model': 'urdf', 'robot_description': xml})
+    arm, same = config.arm(), SimulatorConfig.from_dict(
+        {'arm_model': 'urdf', 'robot_description': TWO_LINK}).arm()
+    assert arm.n == 2 and arm.model.nq == 2
+    lower, upper = same.lower_position_limit[1], same.upper_position_limit[1]
+    np.testing.assert_array_equal(arm.lower_position_limit, [-np.inf, lower])
+    np.testing.assert_array_equal(arm.upper_position_limit, [np.inf, upper])
+    np.testing.assert_array_equal(arm.effort_limit, same.effort_limit)
+    # the same dynamics as the revolute joint, one step from a configuration past a turn
+    sims = [ArmSimulator(SimulatorConfig.from_dict(dict(
+        {'arm_model': 'urdf', 'robot_description': x}, initial_position=[7.0, 0.3],
+        initial_velocity=[1.0, -0.5], velocity_noise_variance=0.0))) for x in (xml, TWO_LINK)]
+    for sim in sims:
+        sim.step(np.array([1.0, -0.5]))
+    np.testing.assert_array_equal(sims[0].q, sims[1].q)
+    np.testing.assert_array_equal(sims[0].qd, sims[1].qd)
+
+
+@NEEDS_ROBOTS
+def test_kinova_with_continuous_joints_loads_by_name():
+    arm = SimulatorConfig.from_dict({'arm_model': 'kinova'}).arm()
+    assert arm.n == 6 and arm.model.nq == 6
+    assert np.isinf(arm.upper_position_limit[[0, 3, 5]]).all()     # its continuous joints
+    assert np.isfinite(arm.upper_position_limit[[1, 2, 4]]).all()
+
+
 @pytest.mark.parametrize('xml, allowed', [
-    (TWO_LINK.replace('type="revolute"', 'type="continuous"', 1), 'nq = 2'),
     (TWO_LINK.replace('<parent link="upper"/>', '<parent link="base"/>'), 'not the child'),
     ('<robot name="bad"', 'not a URDF'),
-], ids=['continuous', 'branch', 'unparsable'])
+], ids=['branch', 'unparsable'])
 def test_urdf_that_is_not_a_serial_revolute_chain_is_refused(xml, allowed):
     with pytest.raises(ValueError, match='arm_model') as error:
         SimulatorConfig.from_dict({'arm_model': 'urdf', 'robot_description': xml})

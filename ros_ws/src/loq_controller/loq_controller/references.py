@@ -27,7 +27,8 @@ Profiles (angles in rad, times in s, frequencies in Hz):
 Relative to the joint limits (``relative_to: joint_limits``, one file for
 several arms): every angle (``amplitude``, the components' amplitudes, the
 via points' and levels' offsets) is a fraction of the joint's half range
-``(upper - lower) / 2``, and the ``joints`` list is cycled over the arm's
+``(upper - lower) / 2`` (pi for a joint without limits, a URDF ``continuous``
+one), and the ``joints`` list is cycled over the arm's
 joints (joint j takes entry ``j mod len(joints)``); :func:`resolve_limits`
 turns it into radians for an arm's limits.
 
@@ -74,22 +75,24 @@ def resolve_limits(spec, lower, upper):
     Raises
     ------
     ValueError
-        unknown ``relative_to``, or a joint without finite limits.
+        unknown ``relative_to``, or limits not ordered lower < upper.
     """
     if not isinstance(spec, dict) or 'relative_to' not in spec:
         return spec
     if spec['relative_to'] != 'joint_limits':
         raise _bad('relative_to', spec['relative_to'], "'joint_limits' (or no key: radians)")
     lower, upper = np.asarray(lower, dtype=float), np.asarray(upper, dtype=float)
-    if not (np.all(np.isfinite(lower)) and np.all(np.isfinite(upper))):
+    if np.any(np.isnan(lower)) or np.any(np.isnan(upper)) or np.any(upper <= lower):
         raise _bad('relative_to', 'joint_limits',
-                   f'an arm with finite position limits (lower {lower.tolist()}, '
+                   f'an arm with position limits lower < upper (lower {lower.tolist()}, '
                    f'upper {upper.tolist()}): give them in its URDF')
     joints = spec.get('joints')
     if not isinstance(joints, list) or not joints:
         raise _bad('joints', joints, 'a non-empty list of joint profiles')
     resolved = []
-    for j, half in enumerate(((upper - lower) / 2.0).tolist()):
+    # a joint without position limits (URDF continuous) counts one turn, +-pi
+    halves = np.where(np.isfinite(upper - lower), (upper - lower) / 2.0, np.pi)
+    for j, half in enumerate(halves.tolist()):
         entry = dict(joints[j % len(joints)])
         if 'amplitude' in entry:
             entry['amplitude'] = half * float(entry['amplitude'])

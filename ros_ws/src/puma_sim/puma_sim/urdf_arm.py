@@ -9,8 +9,10 @@ where the payload sits.  Rules for a URDF:
 * every joint that is not revolute (prismatic fingers, as the Panda's) or is
   named in ``locked_joints`` is locked at its neutral position clipped into
   its limits (:func:`pinocchio.buildReducedModel`); the joints left must form
-  one serial chain of one-degree-of-freedom joints (nq = nv), else ValueError
-  (a ``continuous`` joint has nq = 2: give it limits, type ``revolute``);
+  one serial chain of one-degree-of-freedom joints, else ValueError;
+* a ``continuous`` joint is simulated as a revolute one without position
+  limits (``inf``; Pinocchio would give it nq = 2, cos and sin), its effort and
+  velocity limits as the URDF gives them;
 * the payload is a point mass at the origin of ``payload_link``; by default the
   link fixed to the last joint by the URDF's fixed joints (not locked ones)
   whose origin is farthest from the joint's (the flange or tool frame:
@@ -24,6 +26,7 @@ Robots by name (``arm_model: ur5``, ``panda``, ...): the URDFs of the
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
+from xml.etree import ElementTree
 
 import numpy as np
 import pinocchio as pin
@@ -36,6 +39,7 @@ EXAMPLE_ROBOTS = {
     'panda': 'panda_description/urdf/panda.urdf',
     'xarm7': 'xarm_description/urdf/xarm7.urdf',
     'z1': 'z1_description/urdf/z1.urdf',
+    'kinova': 'kinova_description/robots/kinova.urdf',
 }
 
 #: Joints of an example robot locked besides its non-revolute ones (revolute grippers).
@@ -44,7 +48,7 @@ EXAMPLE_LOCKED = {'z1': ('jointGripper',)}
 #: Rated payloads [kg] from the makers' data sheets (not in a URDF); the
 #: thesis's 2.3 kg (7.4.2) for the PUMAs.
 RATED_PAYLOAD = {'puma3': 2.3, 'puma600': 2.3, 'ur3': 3.0, 'ur5': 5.0, 'ur10': 10.0,
-                 'panda': 3.0, 'xarm7': 3.5, 'z1': 2.0}
+                 'panda': 3.0, 'xarm7': 3.5, 'z1': 2.0, 'kinova': 2.6}
 
 
 def example_robot_urdf(name):
@@ -136,6 +140,35 @@ def _payload_frame(model, payload_link, candidates):
     return max(bodies, key=lambda f: np.linalg.norm(f.placement.translation))
 
 
+#: Position limit written for a continuous joint (urdfdom reads no 'inf'); read back as inf.
+_NO_LIMIT = 1e300
+
+
+def _continuous_as_revolute(urdf_xml):
+    """The URDF with each ``continuous`` joint made ``revolute`` with limits +-_NO_LIMIT."""
+    try:
+        root = ElementTree.fromstring(urdf_xml)
+    except ElementTree.ParseError:
+        return urdf_xml                         # Pinocchio's parser reports it
+    changed = False
+    for joint in root.iter('joint'):
+        if joint.get('type') == 'continuous':
+            limit = joint.find('limit')
+            if limit is None:
+                limit = ElementTree.SubElement(joint, 'limit', effort='0', velocity='0')
+            joint.set('type', 'revolute')
+            limit.set('lower', repr(-_NO_LIMIT))
+            limit.set('upper', repr(_NO_LIMIT))
+            changed = True
+    return ElementTree.tostring(root, encoding='unicode') if changed else urdf_xml
+
+
+def _unlimited(limits):
+    limits = np.array(limits, dtype=float)
+    limits[np.abs(limits) >= _NO_LIMIT] = np.inf * np.sign(limits[np.abs(limits) >= _NO_LIMIT])
+    return limits
+
+
 def load_urdf_arm(urdf_xml, name='urdf', locked_joints=(), payload_link=''):
     """An :class:`ArmDescription` from URDF XML.
 
@@ -155,7 +188,7 @@ def load_urdf_arm(urdf_xml, name='urdf', locked_joints=(), payload_link=''):
         unparsable URDF, unknown joint names, or not a serial chain of 1-dof joints.
     """
     try:
-        full = pin.buildModelFromXML(urdf_xml)
+        full = pin.buildModelFromXML(_continuous_as_revolute(urdf_xml))
     except (RuntimeError, ValueError) as error:
         raise ValueError(f'robot_description: not a URDF Pinocchio can read ({error})') from None
     unknown = sorted(set(locked_joints) - set(full.names))
@@ -186,8 +219,8 @@ def load_urdf_arm(urdf_xml, name='urdf', locked_joints=(), payload_link=''):
         name=name, model=model, joint_names=tuple(model.names[1:]),
         effort_limit=np.array(model.effortLimit, dtype=float),
         velocity_limit=np.array(model.velocityLimit, dtype=float),
-        lower_position_limit=np.array(model.lowerPositionLimit, dtype=float),
-        upper_position_limit=np.array(model.upperPositionLimit, dtype=float),
+        lower_position_limit=_unlimited(model.lowerPositionLimit),
+        upper_position_limit=_unlimited(model.upperPositionLimit),
         damping=np.array(model.damping, dtype=float),
         friction=np.array(model.friction, dtype=float),
         payload_joint=model.njoints - 1, payload_placement=pin.SE3(frame.placement))
