@@ -309,7 +309,11 @@ def test_the_default_is_the_measured_nothing_per_arm_configuration():
     assert measured.pop('_identifier') == {'scaling': 'auto'}
     assert yaml.safe_load(DEFAULTS['preset_overrides'])['scaling'] == 'auto'
     default = ControllerConfig.from_dict({})
-    assert default == ControllerConfig.from_dict(measured)
+    # since the eleventh session the default observes positions through ginv linearised at
+    # 0 (the same numbers on these arms to 4 digits; any angle allowed), the entry ginv
+    assert ControllerConfig.from_dict(measured).position_observation == 'ginv'
+    assert default == ControllerConfig.from_dict(dict(measured,
+                                                      position_observation='linearised'))
     assert default == ControllerConfig.from_dict({'preset': 'any_arm'})
     assert default.startup_law == 'probed' and not any(default.pd_kp)
     tuned = {'pd_kp': [1.0, 2.0], 'pd_kd': [3.0, 4.0], 'dither_amplitude': [0.5, 0.5]}

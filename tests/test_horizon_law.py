@@ -66,7 +66,10 @@ def _cost(plan, p, S, N, observation):
     v = p['A'].T @ p['x0'] + p['B'].T @ U[0] + p['C'].T @ p['E'] + p['free']
     Y, prev, J = p['Y1'].copy(), p['u_prev'], 0.0
     for i in range(N):
-        pos = p1 + slope * (Y - p['Y1']) if observation == 'ginv' else Y
+        if observation == 'ginv':
+            pos = p1 + slope * (Y - p['Y1'])
+        else:       # linearised: ginv's slope at 0, d ginv / dy = 1 / g'(0)
+            pos = Y / ACT.g_prime(0.0) if observation == 'linearised' else Y
         e = (v - p['v_d'][i]) + p['rho'] @ (pos - p['p_d'][i])
         du = U[i] - prev
         J += e @ p['Q'] @ e + U[i] @ p['R'] @ U[i] + du @ S @ du
@@ -78,8 +81,8 @@ def _cost(plan, p, S, N, observation):
     return J
 
 
-@pytest.mark.parametrize('observation, joints', [('linear', 3), ('ginv', 3), ('ginv', 2),
-                                                 ('ginv', 7)])
+@pytest.mark.parametrize('observation, joints', [('linear', 3), ('linearised', 3),
+                                                 ('ginv', 3), ('ginv', 2), ('ginv', 7)])
 def test_the_first_torque_is_that_of_the_plan_minimising_the_horizon_cost(observation, joints):
     from scipy.optimize import minimize
     N = 4

@@ -39,6 +39,7 @@ import numpy as np
 from sernn_ident.activation import Activation
 
 from .batched_supervisor import BatchedObserver, BatchedSupervisor
+from .control_law import position_slope
 
 __all__ = ['BatchedController', 'check_supported', 'reference_table', 'PER_RUN']
 
@@ -285,7 +286,8 @@ class BatchedController:
             v_d_next, p_next, p_d_next = stacked[:, 0], stacked[:, 1], stacked[:, 2]
         else:
             v_d_next = act.ginv(qd_d_next, count=False)
-            p_next, p_d_next = Y_next, q_d_next
+            slope = position_slope(act, cfg.position_observation)
+            p_next, p_d_next = slope * Y_next, slope * q_d_next
 
         def mv(M, x):
             return np.matmul(M, x[:, :, None])[:, :, 0]

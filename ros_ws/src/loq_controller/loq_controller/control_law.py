@@ -14,7 +14,8 @@ it must match is ``v_d(k+1) = ginv(ydot_d(k+1))``.  ``y(k)`` in that
 regressor is the plant's measured velocity (supervision feedback), so the law
 uses the measured ``ydot(k)`` in the ``A^T`` term.
 
-Cost (7.1), with ``v = ginv(velocity)`` and ``p = ginv(position)``::
+Cost (7.1), with ``v = ginv(velocity)`` and ``p = ginv(position)`` (the thesis;
+by default ginv linearised at 0, :func:`position_slope`)::
 
     J(U) = || (v(k+1) - v_d(k+1)) + rho (p(k+1) - p_d(k+1)) ||_Q^2 + || U ||_R^2
 
@@ -29,6 +30,26 @@ import numpy as np
 
 # g and ginv are the identifier's: sernn_ident.activation.Activation
 # (the weights are only meaningful with the a, b they were trained with).
+
+#: Values of ``position_observation``: how the law observes a position p (eq. 7.1).
+POSITION_OBSERVATIONS = ('linearised', 'ginv', 'linear')
+
+
+def position_slope(activation, position_observation):
+    """The factor of p = factor * position for the observations that are linear in it.
+
+    ``linearised``: ginv'(0) = 2 / (a b), the weight eq. 7.1's ``p = ginv(position)``
+    gives a small angle (relative to the velocity's ``ginv``), for any angle; ginv
+    itself weighs an error at angle y by ``ginv'(y)``, growing without bound towards
+    ``|y| = b`` (so with where the joint's zero lies). ``linear``: 1.
+    """
+    if position_observation == 'linearised':
+        # d ginv / dy at 0 = 1 / g'(0) = 2 / (a b)
+        return 2.0 / (activation.a * activation.b)
+    if position_observation == 'linear':
+        return 1.0
+    raise ValueError(f"position_observation={position_observation!r} is not linear in the "
+                     "position; expected 'linearised' or 'linear'")
 
 
 def loq_target(A, C, E_o, ydot, v_d_next, p_next, p_d_next, rho, free=None):

@@ -25,7 +25,7 @@ from sernn_node_common.parameter_table import ParameterError, check_value
 from sernn_ident.scaling import snapshot_scales, snapshot_taps, split_input_weights
 
 from .baselines import ComputedTorqueController, PDController
-from .control_law import loq_control, loq_target
+from .control_law import loq_control, loq_target, position_slope
 from .derived_gains import (StartupProbe, TrustedInertia, dither_sigma, effective_inertia,
                             input_gain, safe_gains)
 from .delay_compensation import OneSampleAhead, delayed_ahead, positions_ahead
@@ -68,7 +68,10 @@ class ControllerConfig:
         ``exact``: q_d((k+1) Ts) from the reference; ``euler``: the thesis's
         ``Y_d(k+1) = Y_d(k) + ydot_d(k) Ts``.
     position_observation : str
-        ``ginv``: p = ginv(position) as eq. 7.1; ``linear``: p = position.
+        ``linearised`` (default): p = ginv'(0) position = 2 position / (a b),
+        ginv linearised at 0: the weight eq. 7.1 gives small angles, for any
+        angle; ``ginv``: p = ginv(position) as eq. 7.1 (presets ``puma3``,
+        ``thesis``; needs |position| < b); ``linear``: p = position.
     position_source : str
         ``integrated``: Y(k) from the measured velocity (eq. 2.48, the
         thesis: no position sensor); ``measured``: Y(k) is the encoder
@@ -231,7 +234,7 @@ class ControllerConfig:
     torque_limit: list = dataclasses.field(default_factory=lambda: [97.6, 186.4, 89.4])
     clip_torque: bool = True
     reference_prediction: str = 'exact'
-    position_observation: str = 'ginv'
+    position_observation: str = 'linearised'
     position_source: str = 'integrated'
     effort_weight: str = 'absolute'
     velocity_blend: float = 1.0
@@ -298,9 +301,10 @@ class ControllerConfig:
             value = check_value(spec, getattr(self, spec.name), n)
             setattr(self, spec.name, value.tolist() if spec.kind == 'double_array' else value)
         if any(abs(q) >= self.activation_b for q in self.q0) \
-                and self.position_observation == 'ginv':
+                and self.position_observation == 'ginv' and self.mode == 'loq':
             raise ParameterError('q0', self.q0, f'|q0| < activation_b={self.activation_b} '
-                                 'with position_observation=ginv')
+                                 'with position_observation=ginv (or linearised, the '
+                                 'default: any angle)')
 
     @classmethod
     def from_dict(cls, d, preset=None):
@@ -346,6 +350,7 @@ class ControllerConfig:
 PUMA3 = {
     'startup_law': 'fixed', 'pd_kp': [3000.0, 6000.0, 300.0], 'pd_kd': [100.0, 200.0, 3.0],
     'dither_amplitude': [2.0, 4.0, 0.2], 'dither_velocity': 0.0, 'probe_velocity_step': 0.0,
+    'position_observation': 'ginv',
 }
 
 #: Named parameter sets.  ``default``: the dataclass's values, nothing per arm (issue 12,
@@ -731,9 +736,10 @@ class LoqController:
             v_d_next, p_next, p_d_next = act.ginv(
                 np.concatenate((qd_d_next, Y_next, q_d_next))).reshape(3, n)
         else:
-            # v_d(k+1) = ginv(ydot_d(k+1))
+            # v_d(k+1) = ginv(ydot_d(k+1)); p = Y (linear) or ginv'(0) Y (linearised)
             v_d_next = act.ginv(qd_d_next)
-            p_next, p_d_next = Y_next, q_d_next
+            slope = position_slope(act, cfg.position_observation)
+            p_next, p_d_next = slope * Y_next, slope * q_d_next
         r = loq_target(A, C, E_m, ydot, v_d_next, p_next, p_d_next, self._rho_matrix, free)
         if any(b < 1.0 for b in cfg.velocity_approach):
             # r_beta = beta r + (1 - beta) h;  h holds v(k) = ginv(ydot(k))
@@ -745,7 +751,8 @@ class LoqController:
             if scales is not None:
                 qd_h, q_h = (qd_h - scales.y_offset) / scales.y_scale, q_h / scales.y_scale
             v_d_h = act.ginv(qd_h)
-            p_d_h = act.ginv(q_h) if cfg.position_observation == 'ginv' else q_h
+            p_d_h = act.ginv(q_h) if cfg.position_observation == 'ginv' else \
+                position_slope(act, cfg.position_observation) * q_h
             # the net input's part that is neither state nor torque (taps, input offset)
             held = np.zeros(n) if free is None else np.array(free, dtype=float)
             if scales is not None:

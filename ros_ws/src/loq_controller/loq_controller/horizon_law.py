@@ -31,6 +31,8 @@ the samples ahead instead of only low-passing the dead-beat torque.
 
 import numpy as np
 
+from .control_law import position_slope
+
 __all__ = ['horizon_control']
 
 
@@ -62,7 +64,8 @@ def horizon_control(A, B, free, x0, Y1, v_d, p_d, rho, Q, R, S, u_prev, Ts, acti
     Ts : float
     activation : sernn_ident.activation.Activation
     position_observation : str
-        ``ginv`` (p = ginv(Y), eq. 7.1) or ``linear``.
+        ``ginv`` (p = ginv(Y), eq. 7.1), ``linearised`` or ``linear``
+        (:func:`~loq_controller.control_law.position_slope`).
     first : numpy.ndarray, shape (P,), optional
         ``C^T E_o(k)``, added to the first sample's net input only.
 
@@ -85,12 +88,14 @@ def horizon_control(A, B, free, x0, Y1, v_d, p_d, rho, Q, R, S, u_prev, Ts, acti
     if position_observation == 'ginv':
         p1 = act.ginv(Y1, count=False)
         dp = 1.0 / act.g_prime(p1)                 # d ginv / dY at Y(k+1)
+    else:
+        slope = position_slope(act, position_observation)
     rows_c, rows_m = [], []
     for i in range(N):
         if position_observation == 'ginv':
             p_c, p_m = p1 + dp * (y_c - Y1), dp[:, None] * y_m
         else:
-            p_c, p_m = y_c, y_m
+            p_c, p_m = slope * y_c, slope * y_m
         # s(k+i+1) = (v - v_d) + rho (p - p_d)
         rows_c.append(v_c - v_d[i] + rho @ (p_c - p_d[i]))
         rows_m.append(v_m + rho @ p_m)

@@ -12,6 +12,7 @@ import dataclasses
 
 from sernn_node_common.parameter_table import STATISTICS_FILE, ParameterSpec
 
+from .control_law import POSITION_OBSERVATIONS
 from .delay_compensation import DELAY_COMPENSATIONS, DELAY_TRUSTS
 
 MODES = ('loq', 'pd', 'computed_torque')
@@ -48,8 +49,10 @@ CONFIG_PARAMETERS = (
     _spec('clip_torque', 'bool', 'clip the command to torque_limit (off in the thesis preset)'),
     _spec('reference_prediction', 'string', 'exact: q_d((k+1) Ts) from the reference; euler: '
           'the thesis\'s Y_d(k+1) = Y_d(k) + ydot_d(k) Ts', choices=('exact', 'euler')),
-    _spec('position_observation', 'string', 'ginv: p = ginv(position) as eq. 7.1; linear: '
-          'p = position', choices=('ginv', 'linear')),
+    _spec('position_observation', 'string', "linearised: p = ginv'(0) position, the weight "
+          'eq. 7.1 gives small angles, for any angle; ginv: p = ginv(position) as eq. 7.1 '
+          '(presets puma3, thesis; |q| < activation_b); linear: p = position',
+          choices=POSITION_OBSERVATIONS),
     _spec('position_source', 'string', 'integrated: Y(k) from the measured velocity (eq. '
           '2.48, the thesis); measured: the encoder reading (beyond the thesis)',
           choices=('integrated', 'measured')),

@@ -37,6 +37,11 @@ REFERENCES = ('thesis_7_4_1', 'thesis_7_4_2', 'ref_min_jerk', 'ref_smoothed_step
 CONDITIONS = {'7.4.1': 'thesis_7_4_1', '7.4.2': 'thesis_7_4_2'}
 CONTROLLERS = {
     'loq_default': {'preset': 'default'},
+    # the default's position observation (since the eleventh session ginv linearised at 0)
+    # replaced: by ginv itself (eq. 7.1, the default until then; it refuses |q0| >=
+    # activation_b, and the Kinova's joint 2 sits at pi), or by p = Y
+    'loq_default+ginv': {'preset': 'default', 'position_observation': 'ginv'},
+    'loq_default+linear': {'preset': 'default', 'position_observation': 'linear'},
     'loq_puma3': {'preset': 'puma3'},
     'loq_thesis': {'preset': 'thesis'},
     'pd': {'preset': 'puma3', 'mode': 'pd'},
