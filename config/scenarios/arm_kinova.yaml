@@ -29,6 +29,6 @@ reference:
   name: relative_gentle_sines
   relative_to: joint_limits
   joints:
-    - {profile: sum_of_sines, onset: 1.0, components: [[0.03, 0.40, 0.0], [0.0075, 1.2, 0.5]]}
-    - {profile: sum_of_sines, onset: 1.0, components: [[0.03, 0.35, 0.3], [0.01, 1.0, 1.0]]}
-    - {profile: sum_of_sines, onset: 1.0, components: [[0.02, 0.60, 0.0], [0.00625, 1.5, 2.0]]}
+    - {profile: sum_of_sines, onset: 1.0, components: [[0.039, 0.40, 0.0], [0.00975, 1.2, 0.5]]}
+    - {profile: sum_of_sines, onset: 1.0, components: [[0.039, 0.35, 0.3], [0.013, 1.0, 1.0]]}
+    - {profile: sum_of_sines, onset: 1.0, components: [[0.026, 0.60, 0.0], [0.008125, 1.5, 2.0]]}
