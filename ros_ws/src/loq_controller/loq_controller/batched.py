@@ -119,6 +119,8 @@ class BatchedController:
         self.S, self.n = len(configs), cfg.n_joints
         self.Ts = float(cfg.Ts)
         self.activation = Activation(cfg.activation_a, cfg.activation_b, cfg.clip_eps)
+        self._position_slope = (None if cfg.position_observation == 'ginv' else
+                                position_slope(self.activation, cfg.position_observation))
 
         def stack(key):
             return np.array([np.asarray(getattr(c, key), dtype=float) for c in configs])
@@ -286,8 +288,7 @@ class BatchedController:
             v_d_next, p_next, p_d_next = stacked[:, 0], stacked[:, 1], stacked[:, 2]
         else:
             v_d_next = act.ginv(qd_d_next, count=False)
-            slope = position_slope(act, cfg.position_observation)
-            p_next, p_d_next = slope * Y_next, slope * q_d_next
+            p_next, p_d_next = self._position_slope * Y_next, self._position_slope * q_d_next
 
         def mv(M, x):
             return np.matmul(M, x[:, :, None])[:, :, 0]

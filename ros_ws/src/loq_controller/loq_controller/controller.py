@@ -409,6 +409,9 @@ class LoqController:
             raise ValueError('mode=computed_torque needs the simulator model object '
                              '(model=sim.model)')
         self.activation = Activation(cfg.activation_a, cfg.activation_b, cfg.clip_eps)
+        # p = slope * position, unless positions are observed through ginv itself (7.1)
+        self._position_slope = (None if cfg.position_observation == 'ginv' else
+                                position_slope(self.activation, cfg.position_observation))
         self.integrator = PositionIntegrator(cfg.q0, cfg.Ts)
         self.pd = PDController(
             cfg.pd_kp, cfg.pd_kd, cfg.pd_ki, cfg.Ts, cfg.pd_integral_limit,
@@ -738,8 +741,7 @@ class LoqController:
         else:
             # v_d(k+1) = ginv(ydot_d(k+1)); p = Y (linear) or ginv'(0) Y (linearised)
             v_d_next = act.ginv(qd_d_next)
-            slope = position_slope(act, cfg.position_observation)
-            p_next, p_d_next = slope * Y_next, slope * q_d_next
+            p_next, p_d_next = self._position_slope * Y_next, self._position_slope * q_d_next
         r = loq_target(A, C, E_m, ydot, v_d_next, p_next, p_d_next, self._rho_matrix, free)
         if any(b < 1.0 for b in cfg.velocity_approach):
             # r_beta = beta r + (1 - beta) h;  h holds v(k) = ginv(ydot(k))
@@ -751,8 +753,8 @@ class LoqController:
             if scales is not None:
                 qd_h, q_h = (qd_h - scales.y_offset) / scales.y_scale, q_h / scales.y_scale
             v_d_h = act.ginv(qd_h)
-            p_d_h = act.ginv(q_h) if cfg.position_observation == 'ginv' else \
-                position_slope(act, cfg.position_observation) * q_h
+            p_d_h = act.ginv(q_h) if self._position_slope is None else \
+                self._position_slope * q_h
             # the net input's part that is neither state nor torque (taps, input offset)
             held = np.zeros(n) if free is None else np.array(free, dtype=float)
             if scales is not None:

@@ -216,28 +216,20 @@ class ArmSimulator:
             self.saturation_per_joint += clipped
         c = self.config
         tau_total = applied + self.disturbance(self.t)
-        b, F = c.viscous_friction, c.coulomb_friction
-
         self._commanded = applied
-        if self.actuator is None and not self._implicit_friction:
-            def accel(q, qd):
-                return self.model.forward_dynamics(q, qd, tau_total - b * qd - F * np.sign(qd))
-
-            self._q, self._qd = integrate(accel, self._q, self._qd, self.Ts,
-                                          c.integrator, c.substeps)
-        else:
-            tau_dist = tau_total - applied
-            h = self.Ts / c.substeps
-            received = np.zeros(self.n)
-            for _ in range(c.substeps):
-                if self.actuator is None:
-                    mean = applied
-                else:
-                    _, mean = self.actuator.advance(applied, h)
+        h = self.Ts / c.substeps
+        received = np.zeros(self.n)
+        for _ in range(c.substeps):
+            if self.actuator is None:
+                tau = tau_total
+            else:
+                # the joints receive the actuator's mean torque over the substep
+                _, mean = self.actuator.advance(applied, h)
                 received += mean / c.substeps
-                self._integrate_substep(mean + tau_dist, h)
-            if self.actuator is not None:
-                applied = received
+                tau = mean + (tau_total - applied)
+            self._integrate_substep(tau, h)
+        if self.actuator is not None:
+            applied = received
         self._applied = applied
         self._advance()
 

@@ -165,7 +165,8 @@ def _continuous_as_revolute(urdf_xml):
 
 def _unlimited(limits):
     limits = np.array(limits, dtype=float)
-    limits[np.abs(limits) >= _NO_LIMIT] = np.inf * np.sign(limits[np.abs(limits) >= _NO_LIMIT])
+    written = np.abs(limits) >= _NO_LIMIT
+    limits[written] = np.copysign(np.inf, limits[written])
     return limits
 
 
