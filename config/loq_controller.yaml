@@ -58,7 +58,7 @@
     # diagonal of the effort weight R of eq. 7.1 [1/(N m)^2]; may change at run time
     R: [1.0e-06, 1.0e-06, 1.0e-06]
     # position-over-velocity weight rho of eq. 7.1 [1/s]; may change at run time
-    rho: [20.0, 20.0, 20.0]
+    rho: [30.0, 30.0, 30.0]
     # actuator limit per joint [N m] (the simulator's)
     torque_limit: [97.6, 186.4, 89.4]
     # integrated: Y(k) from the measured velocity (eq. 2.48, the thesis); measured: the

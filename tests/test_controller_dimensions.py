@@ -36,4 +36,4 @@ def test_broadcast_defaults_take_the_number_of_joints(n):
     for name in ('q0', 'Q', 'R', 'rho', 'pd_kp', 'pd_kd', 'pd_ki', 'ct_kp', 'ct_kd',
                  'dither_amplitude', 'dither_velocity', *arm):
         assert len(getattr(config, name)) == n, name
-    assert config.Q == [1.0] * n and config.rho == [20.0] * n and config.ct_kd == [40.0] * n
+    assert config.Q == [1.0] * n and config.rho == [30.0] * n and config.ct_kd == [40.0] * n

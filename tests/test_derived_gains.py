@@ -310,9 +310,11 @@ def test_the_default_is_the_measured_nothing_per_arm_configuration():
     assert yaml.safe_load(DEFAULTS['preset_overrides'])['scaling'] == 'auto'
     default = ControllerConfig.from_dict({})
     # since the eleventh session the default observes positions through ginv linearised at
-    # 0 (the same numbers on these arms to 4 digits; any angle allowed), the entry ginv
+    # 0 (the same numbers on these arms to 4 digits; any angle allowed), the entry ginv; since
+    # the twelfth, rho 30 (the entry, a puma3 variant, has the preset's 20)
     assert ControllerConfig.from_dict(measured).position_observation == 'ginv'
-    assert default == ControllerConfig.from_dict(dict(measured,
+    assert ControllerConfig.from_dict(measured).rho == [20.0] * 3
+    assert default == ControllerConfig.from_dict(dict(measured, rho=30.0,
                                                       position_observation='linearised'))
     assert default == ControllerConfig.from_dict({'preset': 'any_arm'})
     assert default.startup_law == 'probed' and not any(default.pd_kp)

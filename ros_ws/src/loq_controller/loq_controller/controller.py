@@ -58,7 +58,9 @@ class ControllerConfig:
         g of the identifier (must equal the identifier's).
     Q, R, rho : list of float
         Diagonals of the LOQ weights (eq. 7.1): tracking Q > 0, effort
-        R >= 0 [1/(N m)^2], position-over-velocity rho >= 0 [1/s].
+        R >= 0 [1/(N m)^2], position-over-velocity rho >= 0 [1/s]; rho 30 by
+        default (docs/results/arms.md: with encoders 20 loses to a tuned PD), 20 in
+        the ``puma3`` and ``thesis`` presets.
     torque_limit : list of float
         Actuator limit per joint [N m] (the simulator's).
     clip_torque : bool
@@ -230,7 +232,7 @@ class ControllerConfig:
     clip_eps: float = 1e-6
     Q: list = dataclasses.field(default_factory=lambda: [1.0])
     R: list = dataclasses.field(default_factory=lambda: [1e-6])
-    rho: list = dataclasses.field(default_factory=lambda: [20.0])
+    rho: list = dataclasses.field(default_factory=lambda: [30.0])
     torque_limit: list = dataclasses.field(default_factory=lambda: [97.6, 186.4, 89.4])
     clip_torque: bool = True
     reference_prediction: str = 'exact'
@@ -350,7 +352,7 @@ class ControllerConfig:
 PUMA3 = {
     'startup_law': 'fixed', 'pd_kp': [3000.0, 6000.0, 300.0], 'pd_kd': [100.0, 200.0, 3.0],
     'dither_amplitude': [2.0, 4.0, 0.2], 'dither_velocity': 0.0, 'probe_velocity_step': 0.0,
-    'position_observation': 'ginv',
+    'position_observation': 'ginv', 'rho': [20.0],
 }
 
 #: Named parameter sets.  ``default``: the dataclass's values, nothing per arm (issue 12,

@@ -125,6 +125,8 @@ ABLATIONS = {
     'loq_any_arm+encoders': {'preset': 'any_arm', 'position_source': 'measured',
                              '_sim': ENCODERS, '_identifier': {'scaling': 'auto'}},
     # the same with more weight on the (now measured) position: rho 30 instead of 20
+    # rho 30 with the integrated position (the velocity alone)
+    'loq_default+rho30': {'rho': 30.0},
     'loq_any_arm+encoders+rho30': {'preset': 'any_arm', 'position_source': 'measured',
                                    'rho': 30.0, '_sim': ENCODERS,
                                    '_identifier': {'scaling': 'auto'}},
