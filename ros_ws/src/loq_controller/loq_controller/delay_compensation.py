@@ -80,6 +80,30 @@ def delayed_ahead(snapshot, ydot, u):
     return shift_delayed(taps.delayed, u_in, y_in, taps.orders)
 
 
+def advance_snapshot(snapshot, ydot_previous, u_applied, ydot, activation):
+    """Snapshot k-1 made into snapshot k's prediction error, for a law that has only k-1.
+
+    A realtime controller answers state k at once, before the identifier's
+    snapshot k (weights W(k), E_o(k)) arrives, so it nearly always holds snapshot
+    k-1.  Its E_o(k-1) is one sample old; the a-priori error of sample k follows
+    from the same snapshot, as the identifier computes it (7.3)::
+
+        E_o(k) = ydot(k) - g(A^T ydot(k-1) + B^T u(k-1) + C^T E_o(k-1))
+
+    with ``u_applied`` = u(k-1), the torque applied over k-1 -> k (the effort
+    of ``/joint_states`` k).  Returns a dict of the snapshot's matrices with
+    that ``E_o`` (the weights stay W(k-1)); with tapped delays also d(k).
+    """
+    matrices = dict(getattr(snapshot, 'matrices', snapshot))
+    predicted = predict_velocity(snapshot, ydot_previous, u_applied, activation)
+    E_o = np.asarray(ydot, dtype=float) - predicted
+    matrices['E_o'] = E_o.reshape(np.shape(snapshot['E_o']))
+    delayed = delayed_ahead(snapshot, ydot_previous, u_applied)
+    if delayed is not None:
+        matrices['delayed_input'] = delayed.reshape(np.shape(snapshot['delayed_input']))
+    return matrices
+
+
 def positions_ahead(Y, ydot, ydot_next, Ts):
     """``(Y_hat(k+1), Y_hat(k+2))`` from Y(k), ydot(k) and ydot_hat(k+1) (module docstring)."""
     # Y(k+1) = Y(k) + (Ts/2) (ydot(k) + ydot(k+1))                   (2.48)

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from loq_controller.delay_compensation import advance_snapshot
 from sernn_ident.guarded_step import GuardedIdentifier
 
 from .metrics import compute_metrics
@@ -107,7 +108,7 @@ class RunResult:
     fallbacks: int
 
 
-def run(scenario, progress=None, command_delay=0, true_velocity=()):
+def run(scenario, progress=None, command_delay=0, true_velocity=(), snapshot_lag=None):
     """Run one scenario in process.
 
     Parameters
@@ -125,11 +126,20 @@ def run(scenario, progress=None, command_delay=0, true_velocity=()):
         A diagnostic oracle: ``'identifier'`` and/or ``'controller'`` are fed
         the simulator's true joint velocity instead of the measured one (which
         part of a noise's cost is whose; docs/method.md section 8).
+    snapshot_lag : str, optional
+        With ``command_delay`` 1, what the realtime node without ``snapshot_wait``
+        does: u(k) from snapshot k-1 (state 0 its own).  ``'previous'``: as it
+        arrives; ``'advanced'``: its E_o brought to sample k
+        (:func:`loq_controller.delay_compensation.advance_snapshot`).  None
+        (default): snapshot k.
 
     Returns
     -------
     RunResult
     """
+    if snapshot_lag not in (None, 'previous', 'advanced'):
+        raise ValueError(f'snapshot_lag={snapshot_lag!r} is not allowed; expected None, '
+                         "'previous' or 'advanced'")
     unknown = set(true_velocity) - {'identifier', 'controller'}
     if unknown:
         raise ValueError(f'true_velocity={tuple(true_velocity)!r}: {sorted(unknown)} not allowed; '
@@ -152,6 +162,7 @@ def run(scenario, progress=None, command_delay=0, true_velocity=()):
     identifier = GuardedIdentifier(net, ident['weight_limit'], ident['covariance_trace_limit'])
     u_acting = np.zeros(P)               # command_delay 1: the command acting over k -> k+1
     braked_start = command_delay and sim.config.safe_stop == 'brake'
+    previous_snapshot = previous_y = None   # snapshot_lag: snapshot k-1, y(k-1)
     for k in range(K):
         # /joint_states k: y(k) and the torque applied over the last step u(k-1)
         # (identifier.input_signal 'commanded': the saturated command of that step)
@@ -164,7 +175,12 @@ def run(scenario, progress=None, command_delay=0, true_velocity=()):
         identifier.step(y_identifier, u_prev if k > 0 else None,
                         y_des=ctrl.reference(k * sim.Ts)[1] if use_y_des else None)
         snapshot = identifier.snapshot()
-        u = ctrl.compute(k, y_controller, snapshot, position_k=sim.measured_position,
+        used = snapshot
+        if snapshot_lag is not None and k > 0:
+            used = previous_snapshot if snapshot_lag == 'previous' else advance_snapshot(
+                previous_snapshot, previous_y, u_prev, y_controller, ctrl.activation)
+        previous_snapshot, previous_y = snapshot, y_controller
+        u = ctrl.compute(k, y_controller, used, position_k=sim.measured_position,
                          u_acting=u_acting if command_delay else None)
         info = ctrl.last
         log['Y'][k], log['q_d'][k], log['qd_d'][k] = info['Y'], info['q_d'], info['qd_d']
@@ -198,7 +214,8 @@ def run(scenario, progress=None, command_delay=0, true_velocity=()):
 
 
 def run_scenario(name_or_scenario, seed=None, controller=None, reference=None, duration=None,
-                 sim=None, identifier=None, progress=None, command_delay=0, true_velocity=()):
+                 sim=None, identifier=None, progress=None, command_delay=0, true_velocity=(),
+                 snapshot_lag=None):
     """Load (or take) a scenario, apply changes, run it; returns :class:`RunResult`.
 
     ``controller``/``sim``/``identifier`` are merged into the scenario's
@@ -210,7 +227,8 @@ def run_scenario(name_or_scenario, seed=None, controller=None, reference=None, d
     if any(v is not None for v in (seed, controller, reference, duration, sim, identifier)):
         sc = sc.with_changes(seed=seed, controller=controller, reference=reference,
                              duration=duration, sim=sim, identifier=identifier)
-    return run(sc, progress=progress, command_delay=command_delay, true_velocity=true_velocity)
+    return run(sc, progress=progress, command_delay=command_delay, true_velocity=true_velocity,
+               snapshot_lag=snapshot_lag)
 
 
 def payload_effect(scenario, threshold=0.005, window=0.2, hold=0.3, search=1.5):
