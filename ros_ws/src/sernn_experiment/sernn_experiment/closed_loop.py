@@ -130,7 +130,8 @@ def run(scenario, progress=None, command_delay=0, true_velocity=(), snapshot_lag
         With ``command_delay`` 1, what the realtime node without ``snapshot_wait``
         does: u(k) from snapshot k-1 (state 0 its own).  ``'previous'``: as it
         arrives; ``'advanced'``: its E_o brought to sample k
-        (:func:`loq_controller.delay_compensation.advance_snapshot`).  None
+        (:func:`loq_controller.delay_compensation.advance_snapshot`; with the
+        identifier's ``scaling: auto`` exact once its scales are calibrated).  None
         (default): snapshot k.
 
     Returns

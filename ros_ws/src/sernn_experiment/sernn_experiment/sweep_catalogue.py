@@ -124,9 +124,11 @@ ABLATIONS = {
     'loq_any_arm': {'preset': 'any_arm', '_identifier': {'scaling': 'auto'}},
     'loq_any_arm+encoders': {'preset': 'any_arm', 'position_source': 'measured',
                              '_sim': ENCODERS, '_identifier': {'scaling': 'auto'}},
-    # the same with more weight on the (now measured) position: rho 30 instead of 20
-    # rho 30 with the integrated position (the velocity alone)
+    # rho 30 with the integrated position (the velocity alone); since the twelfth session
+    # rho 30 is the default, so this and the next entry equal loq_default and
+    # loq_any_arm+encoders (kept: the result files cite them)
     'loq_default+rho30': {'rho': 30.0},
+    # the same with more weight on the (now measured) position: rho 30 instead of 20
     'loq_any_arm+encoders+rho30': {'preset': 'any_arm', 'position_source': 'measured',
                                    'rho': 30.0, '_sim': ENCODERS,
                                    '_identifier': {'scaling': 'auto'}},
