@@ -8,11 +8,9 @@ snapshot k-1, y(k-1), u(k-1) and y(k), scaled or not; and the in-process
 import numpy as np
 import pytest
 
-from loq_controller.controller import ControllerConfig
 from loq_controller.delay_compensation import advance_snapshot
-from sernn_experiment.closed_loop import build_identifier, run_scenario
+from sernn_experiment.closed_loop import build_controller, build_identifier, run_scenario
 from sernn_experiment.scenario import load_scenario
-from sernn_ident.activation import Activation
 from sernn_ident.guarded_step import GuardedIdentifier
 
 
@@ -23,7 +21,7 @@ def test_advanced_snapshot_has_the_identifiers_own_next_prediction_error(scaling
                                   'scaling': scaling}})
     net = build_identifier(scenario)
     identifier = GuardedIdentifier(net, 1e6, 1e12)
-    activation = _activation(scenario)
+    activation = build_controller(scenario, None).activation    # the law's g
     rng = np.random.default_rng(7)
     P = 3
     y_prev = u_prev = snapshot_prev = None
@@ -48,11 +46,6 @@ def test_advanced_snapshot_has_the_identifiers_own_next_prediction_error(scaling
         y_prev, u_prev, snapshot_prev = y, u, snapshot
     assert compared > 190
     assert stale_differs == compared      # snapshot k-1's own E_o would fail the comparison
-
-
-def _activation(scenario):
-    cfg = ControllerConfig.from_dict(scenario.controller)
-    return Activation(cfg.activation_a, cfg.activation_b, cfg.clip_eps)
 
 
 def test_snapshot_lag_changes_the_delayed_run_and_is_refused_by_name():
