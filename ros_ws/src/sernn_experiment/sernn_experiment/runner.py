@@ -5,8 +5,10 @@ separate processes in the ROS domain ``ROS_DOMAIN_ID`` names when
 it is set (so that ``ros2 topic echo`` or a plotter can watch the run live;
 :func:`experiment_domain`), else in a free domain of their own (the
 scenario's ``sim.mode``: lockstep unless it says realtime; the console says
-which; a realtime run's processes get ``SERNN_LOCK_MEMORY=1`` unless the
-environment sets it, :mod:`sernn_node_common.memory_lock`); shows progress
+which; a realtime run's processes get ``SERNN_LOCK_MEMORY=1`` and
+``SERNN_THREAD_PRIORITY=50`` unless the environment sets them,
+:mod:`sernn_node_common.memory_lock`, :mod:`sernn_node_common.thread_priority`;
+the recorder keeps the normal priority); shows progress
 (sim time, rate) while the sim runs the scenario's duration, stops
 everything cleanly (controller and identifier first, the recorder last, so
 that it takes every message), then writes the experiment folder::
@@ -54,6 +56,7 @@ from sernn_experiment.realtime_timing import realtime_timing, timing_lines
 from sernn_experiment.scenario import check_name, load_scenario
 from sernn_ident import strict_json
 from sernn_node_common.memory_lock import LOCK_ENV
+from sernn_node_common.thread_priority import DEFAULT_PRIORITY, PRIORITY_ENV
 
 #: The file that marks a folder as made by the runner (``--force`` replaces only those).
 RUN_MARKER = '.sernn-experiment-run'
@@ -309,13 +312,16 @@ def experiment_domain(environ=None):
 def node_environment(scenario, domain, environ=None):
     """The environment of a run's processes: ``environ`` (default ``os.environ``) with
     the run's ``ROS_DOMAIN_ID``, discovery on this host only, unbuffered output, and
-    for a realtime scenario ``SERNN_LOCK_MEMORY=1`` unless ``environ`` sets it
-    (:mod:`sernn_node_common.memory_lock`: fewer missed deadlines under page reclaim).
+    for a realtime scenario ``SERNN_LOCK_MEMORY=1`` and ``SERNN_THREAD_PRIORITY=50``
+    unless ``environ`` sets them (:mod:`sernn_node_common.memory_lock`: fewer missed
+    deadlines under page reclaim; :mod:`sernn_node_common.thread_priority`: the nodes
+    before a CPU hog).
     """
     env = dict(os.environ if environ is None else environ, ROS_DOMAIN_ID=str(domain),
                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', PYTHONUNBUFFERED='1')
     if scenario.sim.get('mode') == 'realtime':
         env.setdefault(LOCK_ENV, '1')
+        env.setdefault(PRIORITY_ENV, str(DEFAULT_PRIORITY))
     return env
 
 

@@ -12,7 +12,9 @@ parameter the node cannot start with ends it with exit code 2 and one line
 naming parameter, value and what is allowed; finally ``write_statistics``,
 ``destroy_node`` and ``try_shutdown``).  A node with a ``done`` future (the
 simulator: it stops after its last sample) is spun until that future
-completes and its result is the exit code.  :class:`PublicationCounter`
+completes and its result is the exit code.  ``SERNN_THREAD_PRIORITY``
+(:mod:`.thread_priority`) and ``SERNN_LOCK_MEMORY`` (:mod:`.memory_lock`) make
+the process a real-time one.  :class:`PublicationCounter`
 counts the messages a node publishes per topic and writes them to its
 ``statistics_file`` at exit, which the experiment runner compares with what
 the recorder received.
@@ -29,6 +31,7 @@ from rclpy.signals import SignalHandlerOptions
 from .executor import make_executor
 from .memory_lock import LOCK_ENV, lock_memory, lock_requested
 from .parameter_table import ParameterError
+from .thread_priority import PRIORITY_ENV, requested_priority, set_fifo_priority
 from .ros_parameters import NodeParameterError
 
 EXIT_OK, EXIT_PARAMETER = 0, 2
@@ -63,6 +66,15 @@ def _lock_requested(name):
         exit_on_parameter_error(name, str(error))
 
 
+def _priority_requested(name):
+    """``SERNN_THREAD_PRIORITY`` (:mod:`.thread_priority`); a bad value ends the node as a
+    bad parameter does."""
+    try:
+        return requested_priority()
+    except ValueError as error:
+        exit_on_parameter_error(name, str(error))
+
+
 def exit_on_parameter_error(logger_name, error):
     """Print ``error`` as one fatal log line and leave with exit code 2."""
     print(f'[FATAL] [{logger_name}]: {error}', file=sys.stderr, flush=True)
@@ -81,12 +93,18 @@ def spin_node(node_class, name, args=None):
 
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, request_stop)
+    priority = _priority_requested(name)
+    # before rclpy.init: the middleware's threads, created from here on, inherit it
+    priority_failure = set_fifo_priority(priority) if priority else ''
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     code = EXIT_OK
     executor = make_executor()
     try:
         node = node_class()
+        if priority_failure:
+            node.get_logger().warning(f'{PRIORITY_ENV}={priority}: {priority_failure}; '
+                                      'running at normal priority')
         if _lock_requested(name):
             failure = lock_memory()     # after the node is built: its code is loaded
             if failure:
