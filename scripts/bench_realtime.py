@@ -3,8 +3,10 @@
 
 For each seed: ``sernn-experiment run`` of a realtime scenario (default
 ``thesis_7_4_2_realtime``) with a ``python3 -c 'while 1: pass'`` process
-running beside it (started and ended here, by its pid), once per
-``--snapshot-wait`` value (the controller's ``snapshot_wait``, interleaved
+running beside it (started and ended here, by its pid), once per controller
+variant (each ``--snapshot-wait`` value, the controller's ``snapshot_wait``, and
+each ``--revision-window`` value, its ``revision_window``, and each
+``--thread-priority`` value, the nodes' ``SERNN_THREAD_PRIORITY``; interleaved
 within the seed), and two in-process references of the same seed:
 
 * lockstep: the in-process loop of the lockstep scenario (default
@@ -18,15 +20,17 @@ within the seed), and two in-process references of the same seed:
 
 Prints one row per run and a summary per wait: divergences, true-position
 RMS against lockstep and delayed, sense-to-command latency p50/p99, missed
-deadlines and the commands that used the previous sample's snapshot.
+deadlines, the commands that used the previous sample's snapshot and those
+revised with their own (accepted by the sim before the latch / too late).
 
     python scripts/bench_realtime.py --runs 20 [--sample-time 0.002] [--duration 20]
-        [--snapshot-wait 0.4,0]
+        [--snapshot-wait 0.4,0] [--revision-window 0.6,0] [--thread-priority 50,0]
 """
 
 import argparse
 import contextlib
 import json
+import os
 import subprocess
 import sys
 import tempfile
@@ -51,11 +55,24 @@ def main():
     parser.add_argument('--snapshot-wait', default=None,
                         help="the controller's snapshot_wait values, comma-separated "
                              "(default: the node's default only)")
+    parser.add_argument('--revision-window', default=None,
+                        help="the controller's revision_window values, comma-separated")
+    parser.add_argument('--thread-priority', default=None,
+                        help='SERNN_THREAD_PRIORITY values of the nodes, comma-separated '
+                             '(default: the runner\'s, 50 for a realtime run)')
     parser.add_argument('--no-hog', action='store_true')
     parser.add_argument('--json', help='write the rows here')
     args = parser.parse_args()
-    waits = [None] if args.snapshot_wait is None else [
-        float(value) for value in args.snapshot_wait.split(',')]
+    from sernn_node_common.thread_priority import PRIORITY_ENV
+
+    variants = [(f'{name} {value}', {name: float(value)}, {})
+                for name, values in (('snapshot_wait', args.snapshot_wait),
+                                     ('revision_window', args.revision_window))
+                if values is not None for value in values.split(',')]
+    if args.thread_priority is not None:
+        variants += [(f'thread priority {value}', None, {PRIORITY_ENV: value})
+                     for value in args.thread_priority.split(',')]
+    variants = variants or [('default', None, {})]
 
     from sernn_experiment.closed_loop import run as run_in_process
     from sernn_experiment.runner import run_experiment
@@ -78,34 +95,50 @@ def main():
                 delayed = run_in_process(variant(
                     args.scenario, seed, controller={'delay_compensation': 'predict'}),
                     command_delay=1).metrics
-                for wait in waits:
-                    rows.append(_realtime_row(run_experiment, variant(args.scenario, seed),
-                                              Path(tmp) / f'seed{seed}_{wait}', wait,
-                                              lockstep, delayed))
+                for index, (label, params, env) in enumerate(variants):
+                    with _environment(env):
+                        rows.append(_realtime_row(
+                            run_experiment, variant(args.scenario, seed),
+                            Path(tmp) / f'seed{seed}_{index}', label, params, lockstep,
+                            delayed))
     finally:
         if hog is not None:
             hog.kill()
             hog.wait()
     print()
-    if len(rows) < args.runs * len(waits):
-        print(f'interrupted after {len(rows)} of {args.runs * len(waits)} runs')
-    for wait in waits:
-        if not any(r['snapshot_wait'] == wait for r in rows):
-            continue
-        _summary([r for r in rows if r['snapshot_wait'] == wait], wait, args.sample_time)
+    if len(rows) < args.runs * len(variants):
+        print(f'interrupted after {len(rows)} of {args.runs * len(variants)} runs')
+    for label, _, _ in variants:
+        if any(r['variant'] == label for r in rows):
+            _summary([r for r in rows if r['variant'] == label], label, args.sample_time)
     if args.json:
         Path(args.json).write_text(json.dumps(rows, indent=1))
 
 
-def _realtime_row(run_experiment, scenario, out, wait, lockstep, delayed):
-    params = None if wait is None else {'loq_controller': {'snapshot_wait': wait}}
+@contextlib.contextmanager
+def _environment(changes):
+    """``os.environ`` with ``changes`` inside the block (the nodes' environment)."""
+    saved = {name: os.environ.get(name) for name in changes}
+    os.environ.update(changes)
+    try:
+        yield
+    finally:
+        for name, value in saved.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
+
+
+def _realtime_row(run_experiment, scenario, out, label, params, lockstep, delayed):
     with open(out.parent / 'log.txt', 'w') as quiet:
-        summary = run_experiment(scenario, out, stream=quiet, node_parameters=params)
+        summary = run_experiment(scenario, out, stream=quiet, node_parameters=None if params
+                                 is None else {'loq_controller': params})
     controller = json.loads((out / 'statistics' / 'loq_controller.json').read_text())
     timing = summary['realtime']
     latency = timing['latency_ms'] or {'p50': np.nan, 'p99': np.nan}
     rms = summary['metrics']['rms_true_position']
-    row = {'seed': scenario.seed, 'snapshot_wait': wait,
+    row = {'seed': scenario.seed, 'variant': label,
            'diverged': bool(summary['metrics']['diverged']), 'rms_realtime': rms,
            'rms_lockstep': lockstep['rms_true_position'],
            'rms_delayed': delayed['rms_true_position'],
@@ -115,28 +148,33 @@ def _realtime_row(run_experiment, scenario, out, wait, lockstep, delayed):
            'missed': timing['missed_deadlines'], 'samples': timing['samples'],
            'late': timing['late_commands'], 'overrun_ticks': timing['overrun_ticks'],
            'safe_stops': timing['safe_stops'],
-           'previous_snapshots': controller.get('previous_snapshots', 0)}
-    print(f"seed {row['seed']:3d}  wait {wait}  diverged {row['diverged']!s:5}  rms realtime "
+           'previous_snapshots': controller.get('previous_snapshots', 0),
+           'revised': timing.get('revised_commands', 0),
+           'late_revisions': timing.get('late_revisions', 0)}
+    print(f"seed {row['seed']:3d}  {label}  diverged {row['diverged']!s:5}  rms realtime "
           f"{rms if rms is not None else np.nan:.4f}  lockstep {row['rms_lockstep']:.4f} "
           f"(x{row['ratio']:.2f})  delayed {row['rms_delayed']:.4f} (x{row['ratio_delayed']:.2f})"
           f"  latency p50 {row['p50_ms']:.2f} p99 {row['p99_ms']:.2f} ms  missed "
           f"{row['missed']}/{row['samples']}  previous snapshots {row['previous_snapshots']}  "
+          f"revised {row['revised']} (late {row['late_revisions']})  "
           f"late {row['late']}  overruns {row['overrun_ticks']}  safe stops {row['safe_stops']}",
           flush=True)
     return row
 
 
-def _summary(rows, wait, sample_time):
+def _summary(rows, label, sample_time):
     ratios = np.array([r['ratio'] for r in rows])
     delayed = np.array([r['ratio_delayed'] for r in rows])
-    print(f"snapshot_wait {wait if wait is not None else 'default'}: {len(rows)} runs, Ts = "
+    print(f"{label}: {len(rows)} runs, Ts = "
           f"{sample_time or 'scenario'}; diverged {sum(r['diverged'] for r in rows)}; "
           f"realtime/lockstep median {np.median(ratios):.2f}, max {ratios.max():.2f}, within "
           f"1.5x: {int(np.sum(ratios <= 1.5))}; realtime/delayed median {np.median(delayed):.2f}"
           f"; latency p50 median {np.nanmedian([r['p50_ms'] for r in rows]):.2f} ms, p99 median "
           f"{np.nanmedian([r['p99_ms'] for r in rows]):.2f} ms; missed deadlines median "
           f"{np.median([r['missed'] for r in rows]):.0f} of {rows[0]['samples']}; previous "
-          f"snapshots median {np.median([r['previous_snapshots'] for r in rows]):.0f}")
+          f"snapshots median {np.median([r['previous_snapshots'] for r in rows]):.0f}; revised "
+          f"median {np.median([r['revised'] for r in rows]):.0f} (too late "
+          f"{np.median([r['late_revisions'] for r in rows]):.0f})")
 
 
 if __name__ == '__main__':

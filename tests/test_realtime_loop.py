@@ -13,6 +13,10 @@ three-process loop with its one-sample delay.
   and tracks.  With the one-sample delay and no compensation the same loop
   runs away (in process, deterministic: a few rad RMS), so the bound fails
   a broken delay handling.
+* The same loop without the wait (``snapshot_wait: 0``, the default): u(k) goes
+  out on snapshot k-1 and is revised once snapshot k arrives
+  (loq_controller.command_revision); every revision in time, the run again
+  equals the in-process delayed loop bit for bit.
 """
 
 import json
@@ -148,3 +152,37 @@ def test_realtime_three_process_loop_stays_bounded_and_tracks(tmp_path):
         # a loaded machine missed a deadline of 200 ms: the bound above is what holds
         print(f'realtime run not on time (missed {timing["missed_deadlines"]}, previous '
               f'snapshots {controller["previous_snapshots"]}): equality not checked')
+
+
+def test_realtime_revised_commands_make_the_loop_the_delayed_loop_without_a_wait(tmp_path):
+    from sernn_experiment.runner import run_experiment
+    scenario = load_scenario('thesis_7_4_2_realtime').with_changes(
+        duration=2.0, sim={'speed_factor': 0.05})
+    summary = run_experiment(scenario, tmp_path / 'run',
+                             node_parameters={'loq_controller': {'snapshot_wait': 0.0}})
+    timing = summary['realtime']
+    controller = json.loads((tmp_path / 'run' / 'statistics' / 'loq_controller.json')
+                            .read_text())
+    samples = timing['samples']
+    # no wait: nearly every command first goes out on the previous snapshot (or none,
+    # at state 0), and is revised within 0.6 of the 200 ms period
+    assert controller['previous_snapshots'] + controller['no_snapshot'] >= 0.9 * samples
+    assert controller['revised_commands'] >= 0.9 * samples, controller
+    # every revision the sim received is counted as applied or too late (the last
+    # one or two may come after the sim's end: unsolicited)
+    received = timing['revised_commands'] + timing['late_revisions']
+    assert controller['revised_commands'] - 2 <= received <= controller['revised_commands']
+    on_time = (timing['missed_deadlines'] == 0 and timing['late_revisions'] == 0
+               and controller['unrevised_commands'] == 0)
+    if on_time:
+        recorded = load_run(tmp_path / 'run' / 'bag' / 'bag_0.mcap')
+        delayed = run(scenario.with_changes(controller={'delay_compensation': 'predict'}),
+                      command_delay=1).log
+        K = len(delayed['u'])
+        np.testing.assert_array_equal(recorded['u'][:K], delayed['u'])
+        np.testing.assert_array_equal(recorded['ydot'][:K], delayed['ydot'])
+    else:
+        print(f"realtime run not on time (missed {timing['missed_deadlines']}, late "
+              f"revisions {timing['late_revisions']}, unrevised "
+              f"{controller['unrevised_commands']}): equality not checked")
+    assert not summary['metrics']['diverged']

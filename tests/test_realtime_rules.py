@@ -34,7 +34,8 @@ def test_delay_one_applies_the_command_of_the_previous_state_and_counts_misses()
     latch.receive(U3, 3, 1_000_000)
     assert np.array_equal(latch.latch(3), U3)
     assert latch.as_values() == {'held_commands': 1, 'applied_late': 1, 'missed_deadlines': 2,
-                                 'late_commands': 1, 'max_command_lateness': 1}
+                                 'late_commands': 1, 'max_command_lateness': 1,
+                                 'revised_commands': 0, 'late_revisions': 0}
     assert latch.records == [[0, 2_000_000, 0], [1, 12_000_000, 1], [3, 1_000_000, 0]]
 
 
@@ -50,13 +51,30 @@ def test_two_commands_in_one_period_the_newest_acts_and_a_stop_forgets_it():
     assert latch.missed_deadlines == 0
 
 
+def test_a_revision_replaces_the_command_until_its_latch_and_not_after():
+    latch = CommandLatch(3, delay=1)
+    latch.receive(U1, 0, 2_000_000)
+    assert latch.revise(U2, 0)                 # before the latch of state 0's answer
+    assert np.array_equal(latch.latch(0), U2) and latch.applied_sample == 0
+    latch.receive(U3, 1, 1_000_000)
+    assert np.array_equal(latch.latch(1), U3)
+    assert not latch.revise(U1, 1)             # after its latch: the first one acts
+    assert not latch.revise(U1, 7)             # a sample never answered
+    assert np.array_equal(latch.latch(2), U3)  # held: nothing new
+    assert (latch.revised_commands, latch.late_revisions) == (1, 2)
+    # the latency recorded is the first command's (the one that met the deadline)
+    assert latch.records == [[0, 2_000_000, 0], [1, 1_000_000, 0]]
+    assert latch.missed_deadlines == 1
+
+
 def test_timing_summary_of_a_synthetic_log():
     # latencies 1, 2, ..., 10 ms and one unknown (-1: not counted)
     records = [[k, (k + 1) * 1_000_000, 0] for k in range(10)] + [[10, -1, 2]]
     statistics = {'samples': 20, 'realtime': {
         'sample_time': 0.01, 'speed_factor': 1.0, 'command_delay': 1, 'commands': records,
         'missed_deadlines': 5, 'held_commands': 3, 'applied_late': 2, 'late_commands': 4,
-        'max_command_lateness': 2, 'overrun_ticks': 1, 'safe_stops': 0}}
+        'max_command_lateness': 2, 'overrun_ticks': 1, 'safe_stops': 0,
+        'revised_commands': 6, 'late_revisions': 1}}
     timing = realtime_timing(statistics)
     # linear interpolation over the sorted 1..10: p50 at rank 4.5 -> 5.5;
     # p99 at rank 0.99 * 9 = 8.91 -> 9 + 0.91 * (10 - 9) = 9.91

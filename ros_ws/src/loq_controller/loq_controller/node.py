@@ -18,7 +18,8 @@ Topics (remappable; relative names, shown in the root namespace, except
     before it updates on sample k.  Reliable and transient-local, so that
     reference(0) reaches a reader that matches late.
 ``/loq_controller/state_estimate`` (sensor_msgs/JointState, out)
-    the controller's own integrated position Y(k) (eq. 2.48) and y(k).
+    the controller's own integrated position Y(k) (eq. 2.48), y(k) and u(k)
+    (realtime: again with a revised u(k), see below).
 ``/diagnostics`` (diagnostic_msgs/DiagnosticArray, out)
 
 Which snapshot u(k) uses (``loop_mode: lockstep``): the one whose stamp
@@ -42,7 +43,12 @@ loop is the in-process delayed loop (``closed_loop.run(command_delay=1)``)
 bit for bit.  Every state is still processed in order (the position
 integral needs each velocity), but when a newer state is already waiting,
 the command of the older one is not sent (``skipped_commands``: it would
-arrive after its deadline).
+arrive after its deadline).  A command sent without its state's own snapshot
+is *revised* (:mod:`.command_revision`, ``revision_window``): if snapshot k
+arrives before state k+1 and within ``revision_window`` of the period after
+state k, u(k) is computed again with it from the state before the first u(k)
+and sent with the same stamp (``revised_commands``); the sim applies the
+newest one that arrives before its latch.
 ``delay_compensation: auto`` becomes ``predict`` (:mod:`.delay_compensation`),
 with the command sent last as the torque acting over k -> k+1.
 """
@@ -70,6 +76,7 @@ from sernn_node_common.stamps import ns_to_stamp, source_time_ns, stamp_to_ns
 from sernn_node_common.throttled_log import ThrottledLog
 from std_msgs.msg import Float64MultiArray
 
+from loq_controller.command_revision import CommandRevision
 from loq_controller.controller import ControllerConfig, LoqController
 from loq_controller.parameters import (JOINT_NAMES, NODE_PARAMETERS, config_specs,
                                        default_joint_names)
@@ -141,8 +148,12 @@ class LoqControllerNode(Node):
         self.sample = 0                       # k of the next command
         self.counts = {'stale_snapshots': 0, 'no_snapshot': 0, 'duplicate_snapshots': 0,
                        'flagged_snapshots': 0, 'resent_commands': 0, 'restarts': 0,
-                       'previous_snapshots': 0, 'skipped_commands': 0}
+                       'previous_snapshots': 0, 'skipped_commands': 0, 'revised_commands': 0,
+                       'unrevised_commands': 0}
         self.u_sent = None                    # realtime: torques of the last command sent
+        self.revision = CommandRevision()     # realtime: u(k) again with snapshot k
+        self._revisable = None                # (stamp_ns, wall time received, header, y(k))
+        self._checkpoint()                    # u(0) is revisable too
         self.rejections = Rejections()
         self.throttled = ThrottledLog(self.get_logger())     # per-message warnings
         self.source = self.get_fully_qualified_name()
@@ -202,6 +213,8 @@ class LoqControllerNode(Node):
                 f"parameter 'reference_file' = {path!r} is not allowed: {error}") from None
 
     def _on_parameter_change(self, name, value):
+        self.revision.discard()               # the copy would not have the change
+        self._revisable = None
         if name in ('Q', 'R', 'rho'):
             self.core.set_weights(**{name: list(value)})
         self.params[name] = value
@@ -257,9 +270,12 @@ class LoqControllerNode(Node):
         self.sample = 0
         self.last_command = None
         self.u_sent = None
+        self.revision.discard()
+        self._revisable = None
         self.core = LoqController(
             self.config, self.reference,
             model=self.oracle.model if self.oracle is not None else None)
+        self._checkpoint()
 
     def on_weights(self, msg):
         snapshot, problem = snapshot_problem(msg, self.config.n_joints, self.config.n_joints)
@@ -272,6 +288,8 @@ class LoqControllerNode(Node):
             return
         self._remember(snapshot)
         self._process()
+        if self._revisable is not None and self._revisable[0] == snapshot.stamp_ns:
+            self._revise(snapshot)
 
     def _remember(self, snapshot):
         self.snapshots[snapshot.stamp_ns] = snapshot
@@ -296,7 +314,7 @@ class LoqControllerNode(Node):
             del self.pending_states[stamp]
             # realtime: a newer state is waiting; this command would miss its deadline
             send = not (self.realtime and self.pending_states)
-            self._command(stamp, msg, snapshot, send)
+            self._command(stamp, msg, snapshot, send, received)
 
     def on_timeout_check(self):
         if self.pending_states:
@@ -333,7 +351,7 @@ class LoqControllerNode(Node):
         self.counts['no_snapshot'] += 1
         return None
 
-    def _command(self, stamp, msg, snapshot, send=True):
+    def _command(self, stamp, msg, snapshot, send=True, received=None):
         k = self.sample
         if self.oracle is not None:
             self.oracle.at_sample(k)
@@ -343,10 +361,19 @@ class LoqControllerNode(Node):
             position = np.asarray(msg.position, dtype=float)
         if snapshot is not None and 'measurement_rejected' in snapshot.matrices:
             self.counts['flagged_snapshots'] += 1
-        u = self.core.compute(k, y, snapshot, position_k=position, u_acting=self.u_sent)
+        inputs = {'ydot_k': y, 'position_k': position, 'u_acting': self.u_sent}
+        u = self.core.compute(k, snapshot=snapshot, **inputs)
         self.sample += 1
         command = encode_command(u, stamp, self.source)
         self.last_command = (stamp, command)
+        revising = self._revising()
+        if revising:
+            own = snapshot is not None and snapshot.stamp_ns == stamp
+            self.revision.computed(k, own and send, **inputs)
+            if self._revisable is not None:
+                self.counts['unrevised_commands'] += 1    # its snapshot never came in time
+            self._revisable = (stamp, received, msg.header, y) \
+                if self.revision.pending(k) and send else None
         if self.realtime and send:
             self._send(u, command)        # realtime: the command first (its deadline)
         # reference(k+1) before the command in lockstep: the identifier needs it for
@@ -356,11 +383,47 @@ class LoqControllerNode(Node):
             self._send(u, command)
         elif not send:
             self.counts['skipped_commands'] += 1
-        info = self.core.last
+        self._publish_estimate(msg.header, y, u)
+        if not self.pending_states:
+            self._checkpoint()            # after the send: off the critical path
+
+    def _revising(self):
+        """Whether commands are revised (:mod:`.command_revision`): realtime LOQ only."""
+        return self.realtime and self.config.mode == 'loq' \
+            and self.params['revision_window'] > 0.0
+
+    def _checkpoint(self):
+        if self._revising():
+            self.revision.checkpoint(self.core)
+
+    def _publish_estimate(self, header, y, u):
+        """Y(k), y(k) and u(k) of the sample just computed (its header)."""
         self.counter.publish(self.estimate_pub, JointState(
-            header=msg.header, name=self.joint_names,
-            position=array.array('d', info['Y'].tobytes()), velocity=array.array('d', y.tobytes()),
-            effort=array.array('d', u.tobytes())))
+            header=header, name=self.joint_names,
+            position=array.array('d', self.core.last['Y'].tobytes()),
+            velocity=array.array('d', y.tobytes()), effort=array.array('d', u.tobytes())))
+
+    def _revise(self, snapshot):
+        """Snapshot k after u(k) was sent without it: u(k) again, if still in time (the
+        estimate again too, with the revised u(k): a bag then holds what acted)."""
+        stamp, received, header, y = self._revisable
+        self._revisable = None
+        waited = (self.wall.now().nanoseconds - received) * 1e-9
+        # before state 1 the period is unknown: until state 1 arrives (as _snapshot_wait)
+        period = np.median(self.state_intervals) * 1e-9 if self.state_intervals \
+            else float('inf')
+        in_time = not self.pending_states and waited < self.params['revision_window'] * period
+        revised = self.revision.revise(self.sample - 1, snapshot) if in_time else None
+        if revised is None:
+            self.counts['unrevised_commands'] += 1
+            return
+        self.core, u = revised
+        command = encode_command(u, stamp, self.source)
+        self.last_command = (stamp, command)
+        self._send(u, command)
+        self.counts['revised_commands'] += 1
+        self._publish_estimate(header, y, u)
+        self._checkpoint()
 
     def _send(self, u, command):
         self.u_sent = u

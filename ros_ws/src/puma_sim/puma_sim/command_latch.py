@@ -21,6 +21,13 @@ received after its own latch has passed is *late* (``late_commands``,
 ``max_command_lateness`` in samples, the existing counters).  Each accepted
 command's sense-to-command latency (receipt minus the wall time its state
 was published) is kept, with its sample and lateness, for the run's summary.
+
+A *revision* (a second command for the same state from the same source: the
+controller computed u(k) again once state k's own weights arrived,
+:mod:`loq_controller.command_revision`) replaces the first if that has not been
+latched yet (``revised_commands``); after its latch it is refused
+(``late_revisions``: the first one acts).  The first command's latency is the
+one recorded: it is the one that met, or missed, the deadline.
 """
 
 import numpy as np
@@ -52,6 +59,8 @@ class CommandLatch:
         self.applied_late = 0
         self.late_commands = 0
         self.max_command_lateness = 0
+        self.revised_commands = 0
+        self.late_revisions = 0
         self.records = []                 # [sample, latency_ns, lateness] per accepted command
         self._latched_through = -1        # latest due sample whose latch has passed
 
@@ -68,6 +77,18 @@ class CommandLatch:
             self.max_command_lateness = max(self.max_command_lateness, lateness)
         self.records.append([int(sample), int(latency_ns), int(lateness)])
         self._newest = (np.asarray(torque, dtype=float), int(sample))
+
+    def revise(self, torque, sample):
+        """A revision of the accepted command answering state ``sample``.
+
+        True if it replaced that command (not latched yet), False if it came too late.
+        """
+        if self._newest is None or self._newest[1] != int(sample):
+            self.late_revisions += 1
+            return False
+        self._newest = (np.asarray(torque, dtype=float), int(sample))
+        self.revised_commands += 1
+        return True
 
     def latch(self, due, running=True):
         """Latch the torque of the period whose due command answers state ``due``.
@@ -96,4 +117,6 @@ class CommandLatch:
         """The counters, for diagnostics and the statistics file."""
         return {'held_commands': self.held_commands, 'applied_late': self.applied_late,
                 'missed_deadlines': self.missed_deadlines, 'late_commands': self.late_commands,
-                'max_command_lateness': self.max_command_lateness}
+                'max_command_lateness': self.max_command_lateness,
+                'revised_commands': self.revised_commands,
+                'late_revisions': self.late_revisions}

@@ -37,6 +37,9 @@ namespace, except ``/clock`` and ``/diagnostics`` (remap ``/clock`` per arm).
     ``size``, ``non_finite``, ``bound``, ``unstamped``, ``foreign_source``,
     ``duplicate`` (the stamp already answered: a resend), ``old``,
     ``future``, ``unsolicited`` (before state 0 or after the last state).
+    In realtime a second command of the answered stamp from the bound source
+    is a *revision*, not a duplicate: it replaces the first before that is
+    latched (``revised_commands``), after it it is dropped (``late_revisions``).
 
 All topics are reliable and keep-all (a slow reader holds the writer back by
 DDS flow control; no sample is dropped).
@@ -255,6 +258,9 @@ class PumaSimNode(Node):
             self._reject('future')
             return None
         if stamp == answered:
+            if self.config.mode == 'realtime' and source == self._source:
+                self._revision(msg, stamp, now)
+                return None
             self._reject('duplicate')
             return None
         lockstep = self.config.mode == 'lockstep'
@@ -273,6 +279,13 @@ class PumaSimNode(Node):
         self._source, self._source_wall = source, now
         self._command_stamp = stamp
         return np.asarray(msg.data, dtype=float)
+
+    def _revision(self, msg, stamp, now):
+        """Realtime: a second command for the answered state from the bound source
+        replaces the first before its latch, else is counted as late
+        (:mod:`puma_sim.command_latch`)."""
+        self._source_wall = now
+        self.latch.revise(np.asarray(msg.data, dtype=float), int(round(stamp / self._period_ns)))
 
     def _stamp_ns(self, k):
         return sample_stamp_ns(k, self.config.sample_time)

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from loq_controller.command_revision import CommandRevision
 from loq_controller.delay_compensation import advance_snapshot
 from sernn_ident.guarded_step import GuardedIdentifier
 
@@ -131,16 +132,19 @@ def run(scenario, progress=None, command_delay=0, true_velocity=(), snapshot_lag
         does: u(k) from snapshot k-1 (state 0 its own).  ``'previous'``: as it
         arrives; ``'advanced'``: its E_o brought to sample k
         (:func:`loq_controller.delay_compensation.advance_snapshot`; with the
-        identifier's ``scaling: auto`` exact once its scales are calibrated).  None
+        identifier's ``scaling: auto`` exact once its scales are calibrated);
+        ``'revised'``: computed from snapshot k-1, then again from snapshot k
+        (:class:`loq_controller.command_revision.CommandRevision`, the realtime
+        node when snapshot k arrives before the latch): must equal None.  None
         (default): snapshot k.
 
     Returns
     -------
     RunResult
     """
-    if snapshot_lag not in (None, 'previous', 'advanced'):
+    if snapshot_lag not in (None, 'previous', 'advanced', 'revised'):
         raise ValueError(f'snapshot_lag={snapshot_lag!r} is not allowed; expected None, '
-                         "'previous' or 'advanced'")
+                         "'previous', 'advanced' or 'revised'")
     unknown = set(true_velocity) - {'identifier', 'controller'}
     if unknown:
         raise ValueError(f'true_velocity={tuple(true_velocity)!r}: {sorted(unknown)} not allowed; '
@@ -164,6 +168,7 @@ def run(scenario, progress=None, command_delay=0, true_velocity=(), snapshot_lag
     u_acting = np.zeros(P)               # command_delay 1: the command acting over k -> k+1
     braked_start = command_delay and sim.config.safe_stop == 'brake'
     previous_snapshot = previous_y = None   # snapshot_lag: snapshot k-1, y(k-1)
+    revision = CommandRevision()
     for k in range(K):
         # /joint_states k: y(k) and the torque applied over the last step u(k-1)
         # (identifier.input_signal 'commanded': the saturated command of that step)
@@ -178,11 +183,19 @@ def run(scenario, progress=None, command_delay=0, true_velocity=(), snapshot_lag
         snapshot = identifier.snapshot()
         used = snapshot
         if snapshot_lag is not None and k > 0:
-            used = previous_snapshot if snapshot_lag == 'previous' else advance_snapshot(
-                previous_snapshot, previous_y, u_prev, y_controller, ctrl.activation)
+            used = advance_snapshot(previous_snapshot, previous_y, u_prev, y_controller,
+                                    ctrl.activation) if snapshot_lag == 'advanced' \
+                else previous_snapshot
         previous_snapshot, previous_y = snapshot, y_controller
-        u = ctrl.compute(k, y_controller, used, position_k=sim.measured_position,
-                         u_acting=u_acting if command_delay else None)
+        inputs = {'ydot_k': y_controller, 'position_k': sim.measured_position,
+                  'u_acting': u_acting if command_delay else None}
+        if snapshot_lag == 'revised':
+            revision.checkpoint(ctrl)
+        u = ctrl.compute(k, snapshot=used, **inputs)
+        if snapshot_lag == 'revised':
+            revision.computed(k, used is snapshot, **inputs)
+            if revision.pending(k):
+                ctrl, u = revision.revise(k, snapshot)
         info = ctrl.last
         log['Y'][k], log['q_d'][k], log['qd_d'][k] = info['Y'], info['q_d'], info['qd_d']
         log['u'][k] = u

@@ -13,7 +13,8 @@ import numpy as np
 
 #: Counters of the sim copied into the summary as they are.
 COUNTERS = ('missed_deadlines', 'held_commands', 'applied_late', 'late_commands',
-            'max_command_lateness', 'overrun_ticks', 'safe_stops')
+            'max_command_lateness', 'overrun_ticks', 'safe_stops', 'revised_commands',
+            'late_revisions')
 
 
 def realtime_timing(statistics):
@@ -64,5 +65,7 @@ def timing_lines(timing):
             f"(held {timing['held_commands']}, applied late {timing['applied_late']}); "
             f"late commands {timing['late_commands']} (at most "
             f"{timing['max_command_lateness']} samples)",
+            f"* revised commands (u(k) again with state k's own weights, before its latch): "
+            f"{timing['revised_commands']}; too late to act: {timing['late_revisions']}",
             f"* sim ticks more than 1.5 periods apart: {timing['overrun_ticks']}; "
             f"safe stops: {timing['safe_stops']}", '']
