@@ -26,10 +26,14 @@
     # 0: no wait (at 100 Hz beside a CPU hog a wait of 0.4 missed a median of 48 deadlines in
     # 1000, against 14)
     snapshot_wait: 0.0
-    # loop_mode realtime: when u(k) was sent without state k's own snapshot and that snapshot
-    # arrives within this fraction of the period between states (wall clock, from the receipt
-    # of state k) and before state k+1, u(k) is computed again with it and sent with the same
-    # stamp (the sim applies it if it comes before its latch); 0: off
+    # loop_mode realtime: on (when u(k) was sent without state k's own snapshot and that
+    # snapshot arrives within revision_window, u(k) is computed again with it and sent with
+    # the same stamp; the sim applies it if it comes before its latch), off, or auto (on when
+    # this process runs at a real-time priority, SERNN_THREAD_PRIORITY: at normal priority
+    # beside a CPU hog the extra millisecond a sample cost more than it gained)
+    command_revision: auto
+    # command_revision: the latest a revision is sent, as a fraction of the period between
+    # states (wall clock) after the receipt of state k; never once state k+1 is there
     revision_window: 0.6
     # the sim's mode: lockstep (each state waits for its own snapshot, every state answered);
     # realtime (the own snapshot if there within snapshot_wait, else the newest no older than

@@ -158,8 +158,9 @@ def test_realtime_revised_commands_make_the_loop_the_delayed_loop_without_a_wait
     from sernn_experiment.runner import run_experiment
     scenario = load_scenario('thesis_7_4_2_realtime').with_changes(
         duration=2.0, sim={'speed_factor': 0.05})
-    summary = run_experiment(scenario, tmp_path / 'run',
-                             node_parameters={'loq_controller': {'snapshot_wait': 0.0}})
+    # command_revision on: auto would leave it off where the nodes cannot take SCHED_FIFO
+    summary = run_experiment(scenario, tmp_path / 'run', node_parameters={
+        'loq_controller': {'snapshot_wait': 0.0, 'command_revision': 'on'}})
     timing = summary['realtime']
     controller = json.loads((tmp_path / 'run' / 'statistics' / 'loq_controller.json')
                             .read_text())

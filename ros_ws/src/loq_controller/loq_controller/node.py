@@ -48,7 +48,11 @@ is *revised* (:mod:`.command_revision`, ``revision_window``): if snapshot k
 arrives before state k+1 and within ``revision_window`` of the period after
 state k, u(k) is computed again with it from the state before the first u(k)
 and sent with the same stamp (``revised_commands``); the sim applies the
-newest one that arrives before its latch.
+newest one that arrives before its latch.  ``command_revision: auto`` (default)
+revises only when the process runs at a real-time priority
+(``SERNN_THREAD_PRIORITY``, which ``sernn-experiment run`` sets for realtime
+runs): at normal priority beside a CPU hog the extra compute cost more than it
+gained (docs/method.md section 8).
 ``delay_compensation: auto`` becomes ``predict`` (:mod:`.delay_compensation`),
 with the command sent last as the torque acting over k -> k+1.
 """
@@ -73,6 +77,7 @@ from sernn_node_common.message_checks import (FUTURE_WINDOW_S, QUIET_S, Rejectio
 from sernn_node_common.ros_parameters import (NodeParameterError, add_set_callback,
                                               declare_table, warn_undeclared)
 from sernn_node_common.stamps import ns_to_stamp, source_time_ns, stamp_to_ns
+from sernn_node_common.thread_priority import running_at_realtime_priority
 from sernn_node_common.throttled_log import ThrottledLog
 from std_msgs.msg import Float64MultiArray
 
@@ -152,6 +157,7 @@ class LoqControllerNode(Node):
                        'unrevised_commands': 0}
         self.u_sent = None                    # realtime: torques of the last command sent
         self.revision = CommandRevision()     # realtime: u(k) again with snapshot k
+        self.revising = self._revision_on()
         self._revisable = None                # (stamp_ns, wall time received, header, y(k))
         self._checkpoint()                    # u(0) is revisable too
         self.rejections = Rejections()
@@ -186,9 +192,12 @@ class LoqControllerNode(Node):
         self.create_timer(self.params['diagnostics_period'], self.publish_diagnostics)
         self._rate_start = (time.monotonic(), 0)
         self._publish_reference(0, 0)
+        revision = (f", command revision {'on' if self.revising else 'off'} "
+                    f"(command_revision {self.params['command_revision']})"
+                    if self.realtime else '')
         self.get_logger().info(
             f"mode {self.config.mode}, preset {preset!r}, reference "
-            f"{self.reference.name!r}; waiting for /joint_states and /sernn/weights")
+            f"{self.reference.name!r}{revision}; waiting for /joint_states and /sernn/weights")
 
     def _publish_reference(self, k, stamp_ns):
         """reference(k) = q_d(k Ts), qd_d(k Ts), stamped ``stamp_ns``."""
@@ -387,10 +396,16 @@ class LoqControllerNode(Node):
         if not self.pending_states:
             self._checkpoint()            # after the send: off the critical path
 
+    def _revision_on(self):
+        """``command_revision`` (:mod:`.command_revision`): realtime LOQ only; auto: on
+        at a real-time scheduling priority (:mod:`sernn_node_common.thread_priority`)."""
+        choice = self.params['command_revision']
+        if choice == 'auto':
+            choice = 'on' if running_at_realtime_priority() else 'off'
+        return self.realtime and self.config.mode == 'loq' and choice == 'on'
+
     def _revising(self):
-        """Whether commands are revised (:mod:`.command_revision`): realtime LOQ only."""
-        return self.realtime and self.config.mode == 'loq' \
-            and self.params['revision_window'] > 0.0
+        return self.revising and self.params['revision_window'] > 0.0
 
     def _checkpoint(self):
         if self._revising():

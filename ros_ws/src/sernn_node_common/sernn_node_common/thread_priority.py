@@ -59,3 +59,8 @@ def set_fifo_priority(priority):
         return f'SCHED_FIFO priority {priority} refused: {error} (needs CAP_SYS_NICE or ' \
                'a larger ulimit -r)'
     return ''
+
+
+def running_at_realtime_priority():
+    """Whether this process is scheduled ``SCHED_FIFO`` or ``SCHED_RR``."""
+    return os.sched_getscheduler(0) in (os.SCHED_FIFO, os.SCHED_RR)
