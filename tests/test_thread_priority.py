@@ -95,3 +95,15 @@ def test_the_runner_gives_a_realtime_runs_nodes_the_priority_unless_told_otherwi
     assert node_environment(realtime, 42, environ={})[PRIORITY_ENV] == '50'
     assert PRIORITY_ENV not in node_environment(lockstep, 42, environ={})
     assert node_environment(realtime, 42, environ={PRIORITY_ENV: '0'})[PRIORITY_ENV] == '0'
+
+
+def test_command_revision_auto_is_on_only_at_a_realtime_priority(launch, ros_domain):
+    from ros_harness import wait_for
+    expected = {'10': 'on' if _fifo_allowed() else 'off', '0': 'off'}
+    nodes = {value: launch('loq_controller', 'loq_controller', env={PRIORITY_ENV: value},
+                           params={'loop_mode': 'realtime'})
+             for value in expected}
+    for value, state in expected.items():
+        line = f'command revision {state} (command_revision auto)'
+        wait_for(lambda: line in nodes[value].output(), 60, interval=0.1,
+                 what=f'"{line}" from the controller at priority {value}')
