@@ -80,7 +80,7 @@ def test_startup_probe_estimate_by_hand():
     probe._y_prev = np.zeros(1)
     y = 0.0
     for d, dy in ((1.0, 2.0), (-1.0, 1.0), (1.0, 3.0)):
-        probe._d_prev = np.array([d])
+        probe._probes.append(np.array([d]))      # as if probe() had drawn d
         y += dy
         probe.update([y])
     # G = S_yd / S_dd = (2 - 1 + 3) / 3; rss = S_yy - S_yd G = 14 - 16 / 3
@@ -320,3 +320,26 @@ def test_the_default_is_the_measured_nothing_per_arm_configuration():
     assert default.startup_law == 'probed' and not any(default.pd_kp)
     tuned = {'pd_kp': [1.0, 2.0], 'pd_kd': [3.0, 4.0], 'dither_amplitude': [0.5, 0.5]}
     assert _with_arm_tuning({'preset': 'default'}, tuned) == {'preset': 'default'}
+
+
+@pytest.mark.parametrize('delay', [0, 1])
+def test_the_probe_pairs_each_kick_with_the_sample_it_acts_over(delay):
+    """Behind a one-sample command delay a kick d(k) moves ydot(k+2), not ydot(k+1): the
+    probe told the delay finds the gain, one pairing it with the next sample finds none
+    (with delay 0 the roles swap: the plant has no delay)."""
+    rng = np.random.default_rng(11)
+    G_true = 0.5
+    probes = {told: StartupProbe(1, 0.01, [10.0], floor=0.1, ramp_rate=1.0,
+                                 torque_fraction=0.5, probe_velocity=0.05, forgetting=0.99,
+                                 delay=told) for told in (0, 1)}
+    kicks = {told: [np.zeros(1)] * 2 for told in probes}
+    y = {told: np.zeros(1) for told in probes}
+    for _ in range(400):
+        for told, probe in probes.items():
+            acting = kicks[told][-1 - delay]          # d(k-delay) acts over k -> k+1
+            y[told] = y[told] + G_true * acting + rng.normal(0.0, 0.02, 1)
+            probe.update(y[told])
+            kicks[told] = kicks[told][-2:] + [probe.probe()]
+    right, wrong = probes[delay], probes[1 - delay]
+    assert right.known[0] and right.gain[0] == pytest.approx(G_true, rel=0.1)
+    assert not wrong.known[0] and abs(wrong.gain[0]) < 0.25 * G_true

@@ -431,6 +431,7 @@ class LoqController:
             cfg.n_joints, cfg.Ts, cfg.torque_limit, cfg.probe_floor, cfg.probe_ramp_rate,
             cfg.probe_torque_fraction, cfg.probe_velocity, seed=cfg.dither_seed + 1,
             estimator=cfg.probe_estimator, precision=cfg.probe_precision,
+            delay=1 if cfg.delay_compensation == 'predict' else 0,
         ) if cfg.startup_law == 'probed' and cfg.startup else None
         self._probing = self.probe is not None
         self._known = np.zeros(cfg.n_joints, dtype=bool)
@@ -438,6 +439,8 @@ class LoqController:
         self._rng = np.random.default_rng(cfg.dither_seed)
         self.set_weights(Q=cfg.Q, R=cfg.R, rho=cfg.rho)
         self._u_prev = np.zeros(cfg.n_joints)
+        # delay_compensation predict: the torque acting over k-1 -> k (u_acting of k-1)
+        self._u_acting_prev = np.zeros(cfg.n_joints)
         self._weights_filtered = None
         self.observer = (IdentifierObserver(cfg.velocity_observer_gain, self.activation)
                          if cfg.velocity_observer_gain < 1.0 else None)
@@ -512,11 +515,14 @@ class LoqController:
             Y = self.integrator.update(ydot, measured_position=position_k)
         else:
             Y = self.integrator.update(ydot)
-        Y_measured = Y
+        Y_measured, ydot_measured = Y, ydot
         ahead = cfg.delay_compensation == 'predict'
+        # U(k-1), the torque applied over k-1 -> k: behind the delay the one acting then
+        u_applied = self._u_acting_prev if ahead else self._u_prev
         if ahead:
             # the command acts from k+1 on: compute it for the state predicted there
             u_now = self._u_prev if u_acting is None else np.asarray(u_acting, dtype=float)
+            self._u_acting_prev = u_now
             ydot_next = self.ahead.predict(snapshot, ydot, u_now)
             self._delayed_next = None if snapshot is None else \
                 delayed_ahead(snapshot, ydot, u_now)
@@ -530,7 +536,7 @@ class LoqController:
             # Y_d(k+1) = Y_d(k) + ydot_d(k) Ts   (thesis, under eq. 7.1)
             q_d_next = q_d + qd_d * cfg.Ts
         if cfg.mode == 'loq':
-            self._identify_inertia(ydot, snapshot)
+            self._identify_inertia(ydot, snapshot, ydot_measured, u_applied)
             if cfg.horizon > 1:
                 # Y_d(k+i), ydot_d(k+i), i = 1..N (horizon_law.py)
                 self._horizon_reference = np.array(
@@ -604,15 +610,17 @@ class LoqController:
         info['u_safe'] = u_safe
         return u_safe
 
-    def _identify_inertia(self, ydot, snapshot):
+    def _identify_inertia(self, ydot, snapshot, ydot_measured, u_applied):
         """The inertia m (the start-up probe's, or the trusted one of the snapshot's B)
-        and the safe law's gains of this sample."""
+        and the safe law's gains of this sample.  ``ydot``: the velocity the command
+        meets (predicted behind the delay); the probe learns from the measured
+        ``ydot_measured`` and ``u_applied``, the torque applied over k-1 -> k."""
         cfg = self.cfg
         in_startup = self.supervisor.phase == STARTUP
         if self._probing:
             if in_startup and not np.all(self._known):
                 # start-up: gains from the probe's inertia (upper confidence bound of G)
-                self.probe.update(ydot, self._u_prev)      # U(k-1): the torque applied since
+                self.probe.update(ydot_measured, u_applied)
                 self.inertia = self.probe.inertia
                 self._known = self._known | self.probe.precise
                 self._set_derived_gains(self.inertia)

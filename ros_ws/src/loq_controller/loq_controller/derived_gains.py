@@ -40,6 +40,8 @@ i.e. a velocity change of ``dither_velocity_j`` [rad/s] per sample whatever
 the joint's inertia, at most ``dither_torque_fraction`` of the torque limit.
 """
 
+from collections import deque
+
 import numpy as np
 
 
@@ -289,11 +291,16 @@ class StartupProbe:
         Relative confidence half-width at which a joint's gain is measured.
     integrated_forgetting : float
         ``forgetting`` of :class:`IntegratedTorqueResponse`.
+    delay : int
+        Samples between a command and the period it acts over (0: the thesis's
+        loop; 1: the realtime loop, ``delay_compensation: predict``): the probe
+        d(k) is paired with the velocity change it causes, ydot(k+1+delay) -
+        ydot(k+delay).
     """
 
     def __init__(self, n, Ts, torque_limit, floor, ramp_rate, torque_fraction, probe_velocity,
                  t=3.0, forgetting=0.98, seed=0, estimator='one_step', precision=1.0,
-                 integrated_forgetting=0.995):
+                 integrated_forgetting=0.995, delay=0):
         self.Ts = float(Ts)
         self.cap = float(torque_fraction) * np.asarray(torque_limit, dtype=float)
         self.amplitude = np.minimum(float(floor) * np.asarray(torque_limit, dtype=float),
@@ -305,7 +312,8 @@ class StartupProbe:
         self.S_yd, self.S_dd, self.S_yy, self.count = (np.zeros(n) for _ in range(4))
         self._rng = np.random.default_rng(seed)
         self._y_prev = None
-        self._d_prev = np.zeros(n)
+        # d(k-1-delay) .. d(k-1): the oldest is the probe acting over k-1 -> k
+        self._probes = deque([np.zeros(n)] * (int(delay) + 1), maxlen=int(delay) + 1)
         self.n = int(n)
         if estimator not in ('one_step', 'integrated'):
             raise ValueError(f'estimator={estimator!r} is not allowed; expected one_step or '
@@ -362,13 +370,13 @@ class StartupProbe:
         return np.where(np.isfinite(m), m, 0.0)
 
     def update(self, ydot, u_applied=None):
-        """Feed ydot(k) (the response to the probe d(k-1)); ``u_applied``: the whole
-        torque U(k-1) applied over k-1 -> k (used by ``estimator: integrated``)."""
+        """Feed ydot(k) (the response to the probe d(k-1-delay)); ``u_applied``: the
+        whole torque applied over k-1 -> k (used by ``estimator: integrated``)."""
         y = np.asarray(ydot, dtype=float).reshape(-1)
         if self.response is not None:
             self.response.update(y, u_applied)
         if self._y_prev is not None and np.all(np.isfinite(y)):
-            dy, d, lam = y - self._y_prev, self._d_prev, self.lam
+            dy, d, lam = y - self._y_prev, self._probes[0], self.lam
             self.S_yd = lam * self.S_yd + dy * d
             self.S_dd = lam * self.S_dd + d * d
             self.S_yy = lam * self.S_yy + dy * dy
@@ -387,9 +395,9 @@ class StartupProbe:
         p = np.minimum(sized, self.cap)
         # p(k+1) = min(r p(k), cap) while unknown
         self.amplitude = np.where(known, p, np.minimum(self.amplitude * self.ramp_rate, self.cap))
-        self._d_prev = p * self._rng.choice((-1.0, 1.0), self.n)
-        return self._d_prev.copy()
+        self._probes.append(p * self._rng.choice((-1.0, 1.0), self.n))
+        return self._probes[-1].copy()
 
     def stop(self):
         """No probe from now on (the estimate keeps its last value)."""
-        self._d_prev = np.zeros(self.n)
+        self._probes.append(np.zeros(self.n))
