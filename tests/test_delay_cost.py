@@ -76,16 +76,20 @@ def test_the_realtime_scenarios_reset_period_is_what_holds_its_delayed_loop():
     # With the scenario's 200 updates between resets the delayed loop stays within
     # 1.5x of its own lockstep run (measured 1.31x); with the thesis's 35 it does not
     # (3.1x: joint 3's identified A_33 drifts to about 2.3 against 0.76 in lockstep)
+    # Measured with the controller the scenario had then (the puma3 start-up PD lowered
+    # by hand, the identifier unscaled); the default controller the scenario has since
+    # holds with either period on this seed (1.19x with 200, 1.03x with 35).
     from sernn_experiment.closed_loop import run_scenario
     from sernn_experiment.scenario import load_scenario
     scenario = load_scenario('thesis_7_4_2_realtime')
     assert scenario.identifier['overrides']['reset_period'] == 200
+    hand_tuned = {'preset': 'puma3', 'pd_kp': [1500.0, 3000.0, 60.0], 'pd_kd': [50.0, 100.0, 0.6]}
 
     def rms(reset_period, delay):
         return run_scenario(
             scenario, seed=8, duration=10.0, command_delay=delay,
-            controller={'delay_compensation': 'predict'} if delay else {},
-            identifier={'overrides': {'reset_period': reset_period}},
+            controller=dict(hand_tuned, **({'delay_compensation': 'predict'} if delay else {})),
+            identifier={'overrides': {'reset_period': reset_period, 'scaling': 'none'}},
         ).metrics['rms_true_position']
     assert rms(200, 1) < 1.5 * rms(200, 0)
     assert rms(35, 1) > 2.0 * rms(35, 0)

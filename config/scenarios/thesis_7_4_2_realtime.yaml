@@ -1,15 +1,16 @@
-# Thesis 7.4.2 in real time: the same arm, noise, payload, identifier,
-# controller and reference as thesis_7_4_2.yaml, but the sim steps on a
-# 100 Hz wall-clock timer (puma_sim mode realtime) and each command acts one
-# sample after the state it answers (command_delay 1, as on a real robot);
-# the controller then predicts that state (loop_mode realtime,
-# delay_compensation auto = predict).  The start-up PD (safe law) gains are
-# lowered: with the default ones (3000/6000/300, 100/200/3) a one-sample delay
-# makes joint 3 oscillate until the arm runs away (in process, command_delay 1:
-# 3 of 3 seeds).  The identifier resets its covariance every 200 updates
-# instead of the thesis's 35: behind the delay each reset let the measurement
-# noise move the model (docs/method.md section 8, "Resetting less often").
-# Not deterministic: timing varies.
+# Thesis 7.4.2 in real time: the same arm, noise, payload and reference as
+# thesis_7_4_2.yaml, but the sim steps on a 100 Hz wall-clock timer (puma_sim
+# mode realtime) and each command acts one sample after the state it answers
+# (command_delay 1, as on a real robot); the controller then predicts that
+# state (loop_mode realtime, delay_compensation auto = predict).  The
+# controller is the default (nothing per arm: the probed start-up and derived
+# safe law; the identifier with scaling auto), not thesis_7_4_2's hand-tuned
+# puma3 start-up PD: behind the delay that PD had to be lowered by hand, and
+# still tracked 1.36x the lockstep run against 1.08x for the default (in
+# process, seeds 1-20; docs/method.md section 8).  The identifier resets its
+# covariance every 200 updates instead of the thesis's 35: behind the delay
+# each reset let the measurement noise move the model (docs/method.md
+# section 8, "Resetting less often").  Not deterministic: timing varies.
 name: thesis_7_4_2_realtime
 description: thesis 7.4.2 with the sim in real time at 100 Hz (one-sample command delay)
 duration: 20.0
@@ -24,12 +25,10 @@ sim:
 identifier:
   preset: thesis_proposed
   overrides: {network: single_layer, estimator: srls, vff_gamma_min: 0.95, vff_signal: averaged,
-              reset_period: 200}
+              scaling: auto, reset_period: 200}
   y_des: reference
 controller:
-  preset: puma3          # the start-up PD tuned by hand for this arm (the default: none)
-  pd_kp: [1500.0, 3000.0, 60.0]
-  pd_kd: [50.0, 100.0, 0.6]
+  preset: default        # nothing per arm (the probed start-up, derived safe law and dither)
 reference:
   name: sum_of_sines
   joints:
