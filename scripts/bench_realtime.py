@@ -96,11 +96,10 @@ def main():
                     args.scenario, seed, controller={'delay_compensation': 'predict'}),
                     command_delay=1).metrics
                 for index, (label, params, env) in enumerate(variants):
-                    with _environment(env):
-                        rows.append(_realtime_row(
-                            run_experiment, variant(args.scenario, seed),
-                            Path(tmp) / f'seed{seed}_{index}', label, params, lockstep,
-                            delayed))
+                    rows.append(_realtime_row(
+                        run_experiment, variant(args.scenario, seed),
+                        Path(tmp) / f'seed{seed}_{index}', label, params, env, lockstep,
+                        delayed))
     finally:
         if hog is not None:
             hog.kill()
@@ -115,25 +114,11 @@ def main():
         Path(args.json).write_text(json.dumps(rows, indent=1))
 
 
-@contextlib.contextmanager
-def _environment(changes):
-    """``os.environ`` with ``changes`` inside the block (the nodes' environment)."""
-    saved = {name: os.environ.get(name) for name in changes}
-    os.environ.update(changes)
-    try:
-        yield
-    finally:
-        for name, value in saved.items():
-            if value is None:
-                os.environ.pop(name, None)
-            else:
-                os.environ[name] = value
-
-
-def _realtime_row(run_experiment, scenario, out, label, params, lockstep, delayed):
+def _realtime_row(run_experiment, scenario, out, label, params, env, lockstep, delayed):
     with open(out.parent / 'log.txt', 'w') as quiet:
         summary = run_experiment(scenario, out, stream=quiet, node_parameters=None if params
-                                 is None else {'loq_controller': params})
+                                 is None else {'loq_controller': params},
+                                 environ=dict(os.environ, **env))
     controller = json.loads((out / 'statistics' / 'loq_controller.json').read_text())
     timing = summary['realtime']
     latency = timing['latency_ms'] or {'p50': np.nan, 'p99': np.nan}

@@ -325,11 +325,14 @@ def node_environment(scenario, domain, environ=None):
     return env
 
 
-def run_experiment(scenario, out, force=False, stream=sys.stdout, node_parameters=None):
+def run_experiment(scenario, out, force=False, stream=sys.stdout, node_parameters=None,
+                   environ=None):
     """Run ``scenario`` (a Scenario, name or path) over DDS into folder ``out``.
 
     ``node_parameters``: ROS parameters set on top of the scenario's, per node,
     e.g. ``{'loq_controller': {'snapshot_wait': 0.0}}`` (each node checks them).
+    ``environ``: the environment the run's processes start from (default
+    ``os.environ``; :func:`node_environment`), e.g. with ``SERNN_THREAD_PRIORITY``.
 
     Returns
     -------
@@ -338,14 +341,14 @@ def run_experiment(scenario, out, force=False, stream=sys.stdout, node_parameter
     """
     if isinstance(scenario, (str, Path)):
         scenario = load_scenario(scenario)
-    user_domain()                       # a bad ROS_DOMAIN_ID fails before any folder is made
+    user_domain(environ)                # a bad ROS_DOMAIN_ID fails before any folder is made
     out = _prepare(out, force)
     say = lambda text: print(text, file=stream, flush=True)  # noqa: E731
     paths = write_node_params(scenario, out / 'params', state_readers=3, truth_readers=1,
                               statistics_dir=out / 'statistics', overrides=node_parameters)
     processes = []
-    with experiment_domain() as (domain, origin):
-        env = node_environment(scenario, domain)
+    with experiment_domain(environ) as (domain, origin):
+        env = node_environment(scenario, domain, environ)
         say(f'[experiment] {scenario.name}: seed {scenario.seed}, {scenario.duration} s, '
             f'ROS_DOMAIN_ID {domain} ({origin}), output {out}')
         progress = None
