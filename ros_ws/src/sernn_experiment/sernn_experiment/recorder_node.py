@@ -37,7 +37,6 @@ import functools
 import json
 import os
 from pathlib import Path
-import signal
 import sys
 import threading
 import time
@@ -50,6 +49,7 @@ from rclpy.signals import SignalHandlerOptions
 
 from sernn_experiment.bag_writer import BagWriter
 from sernn_experiment.offered_qos import qos_profile_to_dict
+from sernn_node_common.stop_request import StopRequest
 from sernn_node_common.executor import create_subscription_with_info, make_executor
 
 __all__ = ['BagRecorder', 'RecorderThread', 'import_message_type', 'main', 'recorder_command',
@@ -383,9 +383,7 @@ def record_command(argv):
                           prog=Path(argv[0]).name if argv else 'sernn_recorder')
     # Own signal handling: SIGINT/SIGTERM stop the loop, then the bag is drained and closed.
     rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
-    stop = threading.Event()
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, lambda *_: stop.set())
+    stop = StopRequest().install()
     node = None
     executor = make_executor()
     try:

@@ -42,9 +42,7 @@ context down under a publishing loop ended it with an RCLError traceback).
 """
 
 from pathlib import Path
-import signal
 import sys
-import threading
 import time
 
 import rclpy
@@ -62,6 +60,7 @@ from sernn_experiment.bag_namespace import (choose_namespace, loop_topic,
 from sernn_experiment.bag_reader import bag_files, bag_info, read_messages
 from sernn_experiment.cli_errors import CommandParser, positive_float, run_command, split_debug
 from sernn_experiment.recorder_node import import_message_type
+from sernn_node_common.stop_request import StopRequest
 
 __all__ = ['BagPlayer', 'main']
 
@@ -164,7 +163,7 @@ class BagPlayer(Node):
                                     else HistoryPolicy.KEEP_LAST)))
         self.published = {topic: 0 for topic in self.topics}
         #: Set (by a signal handler, or any thread) to stop the player between messages.
-        self.stop = threading.Event()
+        self.stop = StopRequest()
 
     def _stopping(self):
         return self.stop.is_set() or not self.context.ok()
@@ -261,9 +260,7 @@ def play_command(argv):
     options = _parse_args(rclpy.utilities.remove_ros_args(argv)[1:],
                           prog=Path(argv[0]).name if argv else 'sernn_replay')
     bag_files(options.bag)            # no bag there: refused before rclpy starts
-    stop = threading.Event()
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, lambda *_: stop.set())
+    stop = StopRequest().install()
     rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     status = 0

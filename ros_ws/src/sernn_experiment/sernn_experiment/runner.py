@@ -56,6 +56,7 @@ from sernn_experiment.realtime_timing import realtime_timing, timing_lines
 from sernn_experiment.scenario import check_name, load_scenario
 from sernn_ident import strict_json
 from sernn_node_common.memory_lock import LOCK_ENV
+from sernn_node_common.stop_request import StopRequest
 from sernn_node_common.thread_priority import DEFAULT_PRIORITY, PRIORITY_ENV
 
 #: The file that marks a folder as made by the runner (``--force`` replaces only those).
@@ -90,15 +91,9 @@ class ExperimentInterrupted(Exception):
     """SIGINT or SIGTERM asked the run to stop (see the module docstring)."""
 
 
-#: Set by the signal handlers of :func:`main`; the run's waits check it.
-STOP_REQUESTED = threading.Event()
-
-
-def _stop_on_signals():
-    """SIGINT and SIGTERM set :data:`STOP_REQUESTED` (never raise: the run stops its
-    processes itself, and a second signal cannot interrupt that)."""
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, lambda *_: STOP_REQUESTED.set())
+#: Set by the signal handlers of :func:`main` (never raise: the run stops its processes
+#: itself, and a second signal cannot interrupt that); the run's waits check it.
+STOP_REQUESTED = StopRequest()
 
 
 def executable(package, name):
@@ -433,7 +428,7 @@ def main(argv=None):
     if args.seed is not None or args.duration is not None:
         scenario = scenario.with_changes(seed=args.seed, duration=args.duration)
     out = Path(args.out) if args.out else default_out(scenario)
-    _stop_on_signals()
+    STOP_REQUESTED.install()
     try:
         summary = run_experiment(scenario, out, force=args.force)
     except ExperimentInterrupted as error:

@@ -33,6 +33,7 @@ from .memory_lock import LOCK_ENV, lock_memory, lock_requested
 from .parameter_table import ParameterError
 from .thread_priority import PRIORITY_ENV, requested_priority, set_fifo_priority
 from .ros_parameters import NodeParameterError
+from .stop_request import STOP_SIGNALS, StopRequest
 
 EXIT_OK, EXIT_PARAMETER = 0, 2
 
@@ -86,13 +87,7 @@ def spin_node(node_class, name, args=None):
 
     Returns the exit code (0; or the result of the node's ``done`` future).
     """
-    stop = []
-
-    def request_stop(signum, frame):
-        stop.append(signum)
-
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, request_stop)
+    stop = StopRequest().install()
     priority = _priority_requested(name)
     # before rclpy.init: the middleware's threads, created from here on, inherit it
     priority_failure = set_fifo_priority(priority) if priority else ''
@@ -111,7 +106,7 @@ def spin_node(node_class, name, args=None):
                 node.get_logger().warning(f'{LOCK_ENV}=1: {failure}; running unlocked')
         executor.add_node(node)
         done = getattr(node, 'done', None)
-        while not stop and rclpy.ok() and not (done is not None and done.done()):
+        while not stop.is_set() and rclpy.ok() and not (done is not None and done.done()):
             executor.spin_once(timeout_sec=0.05)
         if done is not None and done.done():
             code = done.result()
@@ -122,7 +117,7 @@ def spin_node(node_class, name, args=None):
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        signal.signal(signal.SIGINT, request_stop)     # a signal while stopping: ignored
+        signal.signal(signal.SIGINT, stop.set)     # a signal while stopping: ignored
         try:
             executor.shutdown()
             if node is not None:
@@ -132,6 +127,6 @@ def spin_node(node_class, name, args=None):
             rclpy.try_shutdown()
         except KeyboardInterrupt:
             pass
-        for sig in (signal.SIGINT, signal.SIGTERM):
+        for sig in STOP_SIGNALS:
             signal.signal(sig, signal.SIG_IGN)    # the process is ending: no traceback
     return code
