@@ -171,6 +171,12 @@ CHATTER = {
     'pd_soft3+actuator': dict(PD_SOFT_J3, preset='puma3', mode='pd', _sim=ACTUATOR),
     'computed_torque+actuator': {'preset': 'puma3', 'mode': 'computed_torque',
                                  '_sim': ACTUATOR},
+    # today's default (nothing per arm; loq_default) behind the actuator, without and with
+    # the identifier scaling its signals (the realtime scenario's identifier)
+    'loq_any_arm_default+actuator': {'preset': 'default', '_sim': ACTUATOR},
+    'loq_default+scaled': {'preset': 'default', '_identifier': {'scaling': 'auto'}},
+    'loq_any_arm_default+scaled+actuator': {'preset': 'default', '_sim': ACTUATOR,
+                                            '_identifier': {'scaling': 'auto'}},
 }
 #: issue 17: the LOQ law on an identifier with tapped input delays (order_u 2, 3), its input
 #: the /joint_states effort (``applied``) or the command (``cmd``), behind the actuator models
@@ -219,6 +225,14 @@ SAFE = {
     'loq_default+safe_holds+supervisor_tight+actuator+pd_soft3': dict(
         _SOFT, _sim=ACTUATOR, **SAFE_HOLDS, **SUPERVISOR_TIGHT),
     'loq_default+safe_holds+actuator': dict(SAFE_HOLDS, preset='puma3', _sim=ACTUATOR),
+    # the same measures on today's default (nothing per arm: the derived safe law)
+    'loq_any_arm_default+safe_holds+supervisor_tight+actuator': dict(
+        SAFE_HOLDS, preset='default', _sim=ACTUATOR, **SUPERVISOR_TIGHT),
+    # today's default with a slower derived safe law (kappa_d 0.2, kappa_p 0.05 instead of
+    # 0.45, 0.3: a position time constant of 20 samples, slower than the actuator's full
+    # torque swing of 0.1 s, so that its saturated relay does not grow)
+    'loq_any_arm_default+slow_safe+actuator': {'preset': 'default', 'safe_velocity_gain': [0.2],
+                                               'safe_position_gain': [0.05], '_sim': ACTUATOR},
 }
 #: every controller a sweep can run, by name
 ALL_CONTROLLERS = dict(CONTROLLERS, **ABLATIONS, **CHATTER, **TAPS, **SAFE)
