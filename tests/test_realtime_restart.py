@@ -8,8 +8,8 @@ wait, so what each death does is a documented rule (docs/wire_protocol.md,
   brakes (a safe stop, counted); the restarted controller has the same node
   name, the source the sim is bound to, and its commands make it run again;
 * the identifier: the controller's snapshots grow older than
-  ``max_snapshot_age`` and it commands its safe law (``no_snapshot``), the
-  sim never stops; the restarted identifier's snapshots are used again;
+  ``max_snapshot_age`` and it commands its safe law (``no_snapshot``), so the
+  sim runs on; the restarted identifier's snapshots reach it again;
 * the sim: nothing moves; the restarted sim starts again at stamp 0, the
   others take it as a restart after the quiet stream and the loop runs on.
 
@@ -104,6 +104,9 @@ def test_killed_realtime_node_stops_safely_or_rejoins(launch, test_node, tmp_pat
     if victim == 'sernn_ident':
         wait_for(lambda: len(snapshots) >= killed['snapshots'] + 30, STARTUP,
                  what="30 of the restarted identifier's snapshots")
+    if victim == 'puma_sim':
+        wait_for(lambda: _reported(diagnostics, 'sernn_ident: identifier', 'restarts') == '1',
+                 STARTUP, what="the identifier's diagnostics counting the restart")
 
     for name, (other, _) in processes.items():
         if name != victim:
@@ -130,8 +133,6 @@ def test_killed_realtime_node_stops_safely_or_rejoins(launch, test_node, tmp_pat
         stamps = [stamp_to_ns(m.header.stamp) for m in truth.messages[killed['truth']:]]
         assert 0 in stamps, 'the restarted sim starts again at stamp 0'
         assert controller['restarts'] == 1, controller
-        wait_for(lambda: _reported(diagnostics, 'sernn_ident: identifier', 'restarts') == '1',
-                 STARTUP, what="the identifier's diagnostics counting the restart")
 
     # held throughout: no joint beyond twice the reach of its reference (0.43 / 0.62 /
     # 0.38 rad from the initial position; a runaway goes rad beyond it in a second)

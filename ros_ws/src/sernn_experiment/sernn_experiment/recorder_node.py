@@ -49,8 +49,8 @@ from rclpy.signals import SignalHandlerOptions
 
 from sernn_experiment.bag_writer import BagWriter
 from sernn_experiment.offered_qos import qos_profile_to_dict
-from sernn_node_common.stop_request import StopRequest
 from sernn_node_common.executor import create_subscription_with_info, make_executor
+from sernn_node_common.stop_request import StopRequest
 
 __all__ = ['BagRecorder', 'RecorderThread', 'import_message_type', 'main', 'recorder_command',
            'subscription_qos']
